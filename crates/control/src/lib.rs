@@ -1,0 +1,8 @@
+//! # cefas-control: controllers and the closed-loop simulator
+//!
+//! PID (forms, discrete runtime with anti-windup, automatic tuning), LQR/Kalman/LQG/LQI, and a sampled-data
+//! closed-loop simulator that runs any [`Controller`] on any [`cefas_lti::Plant`].
+
+pub mod controller;
+
+pub use controller::Controller;

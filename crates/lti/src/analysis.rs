@@ -1,0 +1,1 @@
+//! analysis: see the module list in lib.rs (being written).

@@ -1,0 +1,1 @@
+//! balance: see the module list in lib.rs (being written).

@@ -1,0 +1,1 @@
+//! connect: see the module list in lib.rs (being written).

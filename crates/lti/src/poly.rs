@@ -1,0 +1,267 @@
+//! Real polynomials in descending powers (MATLAB's convention: `[1, 2, 3]` is `s^2 + 2 s + 3`).
+//!
+//! Roots are the eigenvalues of the balanced companion matrix (Edelman and Murakami, 1995: the companion
+//! eigenvalues are backward stable once balanced), each polished by Newton's method on the original
+//! coefficients, accepting a step only if it lowers `|p(r)|`. Conjugate pairs are made exactly conjugate.
+
+use crate::error::{check_finite, LtiError, Result};
+use crate::linalg::{self, Mat};
+use crate::C64;
+
+/// Removes leading (highest-power) zeros; the zero polynomial becomes `[0.0]`.
+pub fn trim(p: &[f64]) -> Vec<f64> {
+    match p.iter().position(|&c| c != 0.0) {
+        Some(i) => p[i..].to_vec(),
+        None => vec![0.0],
+    }
+}
+
+/// Degree after trimming (the zero polynomial has degree 0).
+pub fn degree(p: &[f64]) -> usize {
+    trim(p).len() - 1
+}
+
+/// Whether every coefficient is zero.
+pub fn is_zero(p: &[f64]) -> bool {
+    p.iter().all(|&c| c == 0.0)
+}
+
+/// Evaluates at a real point (Horner).
+pub fn eval(p: &[f64], x: f64) -> f64 {
+    p.iter().fold(0.0, |acc, &c| acc * x + c)
+}
+
+/// Evaluates at a complex point (Horner).
+pub fn eval_c(p: &[f64], x: C64) -> C64 {
+    p.iter().fold(C64::new(0.0, 0.0), |acc, &c| acc * x + c)
+}
+
+/// Product of two polynomials.
+pub fn mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    if a.is_empty() || b.is_empty() {
+        return vec![0.0];
+    }
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    for (i, &x) in a.iter().enumerate() {
+        for (j, &y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+/// Sum of two polynomials (aligned at the constant term).
+pub fn add(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let n = a.len().max(b.len());
+    let mut out = vec![0.0; n];
+    for (i, &x) in a.iter().rev().enumerate() {
+        out[n - 1 - i] += x;
+    }
+    for (i, &x) in b.iter().rev().enumerate() {
+        out[n - 1 - i] += x;
+    }
+    out
+}
+
+/// `a - b`.
+pub fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {
+    add(a, &scale(b, -1.0))
+}
+
+/// Scales every coefficient.
+pub fn scale(a: &[f64], s: f64) -> Vec<f64> {
+    a.iter().map(|&c| c * s).collect()
+}
+
+/// Derivative.
+pub fn deriv(p: &[f64]) -> Vec<f64> {
+    let n = p.len();
+    if n <= 1 {
+        return vec![0.0];
+    }
+    p[..n - 1].iter().enumerate().map(|(i, &c)| c * (n - 1 - i) as f64).collect()
+}
+
+/// Monic polynomial with the given roots; complex roots must come in conjugate pairs for a real result
+/// (the imaginary parts of the product are dropped).
+pub fn from_roots(roots: &[C64]) -> Vec<f64> {
+    let mut c = vec![C64::new(1.0, 0.0)];
+    for &r in roots {
+        let mut next = vec![C64::new(0.0, 0.0); c.len() + 1];
+        for (i, &x) in c.iter().enumerate() {
+            next[i] += x;
+            next[i + 1] -= x * r;
+        }
+        c = next;
+    }
+    c.iter().map(|z| z.re).collect()
+}
+
+/// Parlett-Reinsch balancing of a square matrix in place by powers of two (LAPACK `gebal`, scaling only).
+/// Returns the diagonal scaling `d` such that the balanced matrix is `D^-1 A D`.
+pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
+    let n = a.nrows();
+    let mut d = vec![1.0; n];
+    let radix = 2.0f64;
+    let mut converged = false;
+    let mut sweeps = 0;
+    while !converged && sweeps < 100 {
+        converged = true;
+        sweeps += 1;
+        for i in 0..n {
+            let mut c = 0.0;
+            let mut r = 0.0;
+            for j in 0..n {
+                if j != i {
+                    c += a[(j, i)].abs();
+                    r += a[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut cc = c;
+            let mut rr = r;
+            while cc < rr / radix {
+                f *= radix;
+                cc *= radix;
+                rr /= radix;
+            }
+            while cc >= rr * radix {
+                f /= radix;
+                cc /= radix;
+                rr *= radix;
+            }
+            if (cc + rr) < 0.95 * s {
+                converged = false;
+                d[i] *= f;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                }
+                for j in 0..n {
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+    }
+    d
+}
+
+/// Roots of a polynomial (descending coefficients). Leading zeros are ignored; trailing zeros give exact zero
+/// roots. Errors on non-finite coefficients.
+pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
+    check_finite("polynomial coefficient", p)?;
+    let p = trim(p);
+    if p.len() <= 1 {
+        return Ok(vec![]);
+    }
+    // Exact zero roots from trailing zeros.
+    let nz = p.iter().rev().take_while(|&&c| c == 0.0).count();
+    let core = &p[..p.len() - nz];
+    let mut out: Vec<C64> = vec![C64::new(0.0, 0.0); nz];
+    let n = core.len() - 1;
+    if n == 0 {
+        return Ok(out);
+    }
+    if n == 1 {
+        out.push(C64::new(-core[1] / core[0], 0.0));
+        return Ok(out);
+    }
+    let lead = core[0];
+    let mut comp = Mat::zeros(n, n);
+    for j in 0..n {
+        comp[(0, j)] = -core[j + 1] / lead;
+    }
+    for i in 1..n {
+        comp[(i, i - 1)] = 1.0;
+    }
+    balance_in_place(&mut comp);
+    let mut r = linalg::eigenvalues(&comp)?;
+    let dp = deriv(core);
+    for z in r.iter_mut() {
+        *z = polish(core, &dp, *z);
+    }
+    pair_conjugates(&mut r);
+    r.sort_by(|a, b| b.norm().partial_cmp(&a.norm()).unwrap_or(std::cmp::Ordering::Equal).then(a.im.partial_cmp(&b.im).unwrap_or(std::cmp::Ordering::Equal)));
+    out.extend(r);
+    Ok(out)
+}
+
+/// Newton polishing: up to 8 steps, each accepted only when it lowers `|p(z)|`.
+fn polish(p: &[f64], dp: &[f64], mut z: C64) -> C64 {
+    let mut fz = eval_c(p, z).norm();
+    for _ in 0..8 {
+        let d = eval_c(dp, z);
+        if d.norm() == 0.0 || fz == 0.0 {
+            break;
+        }
+        let cand = z - eval_c(p, z) / d;
+        let fc = eval_c(p, cand).norm();
+        if fc.is_finite() && fc < fz {
+            z = cand;
+            fz = fc;
+        } else {
+            break;
+        }
+    }
+    z
+}
+
+/// Makes nearly conjugate pairs exactly conjugate and snaps tiny imaginary parts of isolated roots to zero.
+pub fn pair_conjugates(r: &mut [C64]) {
+    let n = r.len();
+    let mut used = vec![false; n];
+    for i in 0..n {
+        if used[i] {
+            continue;
+        }
+        let scale = r[i].norm().max(f64::MIN_POSITIVE);
+        if r[i].im.abs() <= 1e-12 * scale {
+            // A real root unless a partner claims it below.
+            let mut partner = None;
+            for j in (i + 1)..n {
+                if !used[j] && (r[j] - r[i].conj()).norm() <= 1e-12 * scale && r[j].im.abs() > 0.0 {
+                    partner = Some(j);
+                    break;
+                }
+            }
+            if partner.is_none() {
+                r[i].im = 0.0;
+                used[i] = true;
+                continue;
+            }
+        }
+        let mut best = None;
+        let mut best_d = f64::INFINITY;
+        for j in (i + 1)..n {
+            if used[j] {
+                continue;
+            }
+            let d = (r[j] - r[i].conj()).norm();
+            if d < best_d {
+                best_d = d;
+                best = Some(j);
+            }
+        }
+        used[i] = true;
+        if let Some(j) = best {
+            if best_d <= 1e-6 * scale && r[i].im.abs() > 1e-12 * scale {
+                let re = 0.5 * (r[i].re + r[j].re);
+                let im = 0.5 * (r[i].im.abs() + r[j].im.abs());
+                r[i] = C64::new(re, im);
+                r[j] = C64::new(re, -im);
+                used[j] = true;
+            }
+        }
+    }
+}
+
+/// Validates a coefficient vector: non-empty, finite.
+pub fn validate(what: &str, p: &[f64]) -> Result<()> {
+    if p.is_empty() {
+        return Err(LtiError::invalid(what, "polynomial has no coefficients"));
+    }
+    check_finite(what, p)
+}

@@ -1,0 +1,1 @@
+//! Time and frequency responses (being written).

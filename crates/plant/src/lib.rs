@@ -1,0 +1,1 @@
+//! cefas-plant (being written).

@@ -1,0 +1,1 @@
+//! cefas-rl (being written).

@@ -1,0 +1,1 @@
+//! cefas-sysid (being written).
