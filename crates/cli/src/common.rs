@@ -40,7 +40,8 @@ pub fn read_model(path: &Path) -> anyhow::Result<cefas_lti::Model> {
 
 /// Reads and parses a TOML scenario into `T` (which should `#[serde(deny_unknown_fields)]`); errors name the key.
 pub fn read_config<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Result<T> {
-    let s = std::fs::read_to_string(path).map_err(|e| input_error(format!("cannot read config {}: {e}", path.display())))?;
+    let s = std::fs::read_to_string(path)
+        .map_err(|e| input_error(format!("cannot read config {}: {e}", path.display())))?;
     toml::from_str(&s).map_err(|e| input_error(format!("config {}: {e}", path.display())))
 }
 

@@ -74,7 +74,15 @@ pub fn tf2ss_checked(tf: &Tf) -> Result<Converted<Ss>> {
     let nn = t.num();
     num[n + 1 - nn.len()..].copy_from_slice(nn);
     let d0 = num[0];
-    let a = Mat::from_fn(n, n, |i, j| if i == 0 { -den[j + 1] } else if i == j + 1 { 1.0 } else { 0.0 });
+    let a = Mat::from_fn(n, n, |i, j| {
+        if i == 0 {
+            -den[j + 1]
+        } else if i == j + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
     let b = Mat::from_fn(n, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
     let c = Mat::from_fn(1, n, |_, j| num[j + 1] - d0 * den[j + 1]);
     let d = Mat::from_fn(1, 1, |_, _| d0);
@@ -105,7 +113,10 @@ pub fn ss2tf_channel(ss: &Ss, i: usize, j: usize) -> Result<Converted<Tf>> {
     let n = ch.n_states();
     let d = ch.d()[(0, 0)];
     if n == 0 {
-        return Ok(Converted { model: Tf::with_domain(&[d], &[1.0], ss.domain())?, warnings: vec![] });
+        return Ok(Converted {
+            model: Tf::with_domain(&[d], &[1.0], ss.domain())?,
+            warnings: vec![],
+        });
     }
     let den = charpoly(ch.a())?;
     let abc = ch.a() - ch.b() * ch.c();
@@ -113,14 +124,19 @@ pub fn ss2tf_channel(ss: &Ss, i: usize, j: usize) -> Result<Converted<Tf>> {
     let num = poly::add(&p_abc, &poly::scale(&den, d - 1.0));
     // Clean tiny leading coefficients produced by cancellation (relative to the largest).
     let maxc = num.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-    let num: Vec<f64> = num.iter().map(|&c| if c.abs() <= 1e-14 * maxc * (n as f64) { 0.0 } else { c }).collect();
+    let num: Vec<f64> = num
+        .iter()
+        .map(|&c| if c.abs() <= 1e-14 * maxc * (n as f64) { 0.0 } else { c })
+        .collect();
     let tf = Tf::with_domain(&num, &den, ss.domain())?;
     let mut warnings = vec![];
     let eig = linalg::eigenvalues(ch.a())?;
     let roots = poly::roots(&den)?;
     let mis = root_mismatch(&eig, &roots);
     if mis > 1e-6 {
-        warnings.push(format!("ss -> tf is ill-conditioned: denominator roots differ from eigenvalues of A by {mis:.2e} (relative)"));
+        warnings.push(format!(
+            "ss -> tf is ill-conditioned: denominator roots differ from eigenvalues of A by {mis:.2e} (relative)"
+        ));
     }
     Ok(Converted { model: tf, warnings })
 }
@@ -128,21 +144,35 @@ pub fn ss2tf_channel(ss: &Ss, i: usize, j: usize) -> Result<Converted<Tf>> {
 /// SISO state space to transfer function; errors for MIMO models (use [`ss2tf_matrix`]).
 pub fn ss2tf(ss: &Ss) -> Result<Tf> {
     if !ss.is_siso() {
-        return Err(LtiError::Unsupported(format!("ss2tf of a {}x{} model: use ss2tf_matrix", ss.n_outputs(), ss.n_inputs())));
+        return Err(LtiError::Unsupported(format!(
+            "ss2tf of a {}x{} model: use ss2tf_matrix",
+            ss.n_outputs(),
+            ss.n_inputs()
+        )));
     }
     ss2tf_channel(ss, 0, 0).map(|c| c.model)
 }
 
 /// Every channel of a MIMO model as a transfer function, `out[i][j]` from input `j` to output `i`.
 pub fn ss2tf_matrix(ss: &Ss) -> Result<Vec<Vec<Tf>>> {
-    (0..ss.n_outputs()).map(|i| (0..ss.n_inputs()).map(|j| ss2tf_channel(ss, i, j).map(|c| c.model)).collect()).collect()
+    (0..ss.n_outputs())
+        .map(|i| {
+            (0..ss.n_inputs())
+                .map(|j| ss2tf_channel(ss, i, j).map(|c| c.model))
+                .collect()
+        })
+        .collect()
 }
 
 /// Transfer function to zero-pole-gain.
 pub fn tf2zpk(tf: &Tf) -> Result<Zpk> {
     let z = tf.zeros()?;
     let p = tf.poles()?;
-    let k = if poly::is_zero(tf.num()) { 0.0 } else { tf.num()[0] / tf.den()[0] };
+    let k = if poly::is_zero(tf.num()) {
+        0.0
+    } else {
+        tf.num()[0] / tf.den()[0]
+    };
     Zpk::with_domain(&z, &p, k, tf.domain())
 }
 

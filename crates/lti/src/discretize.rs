@@ -35,7 +35,18 @@ fn pade_coeffs(m: usize) -> &'static [f64] {
         3 => &[120.0, 60.0, 12.0, 1.0],
         5 => &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
         7 => &[17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0],
-        9 => &[17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0, 110880.0, 3960.0, 90.0, 1.0],
+        9 => &[
+            17643225600.0,
+            8821612800.0,
+            2075673600.0,
+            302702400.0,
+            30270240.0,
+            2162160.0,
+            110880.0,
+            3960.0,
+            90.0,
+            1.0,
+        ],
         _ => &B13,
     }
 }
@@ -44,10 +55,17 @@ fn pade_coeffs(m: usize) -> &'static [f64] {
 pub fn expm(a: &Mat) -> Result<Mat> {
     let n = a.nrows();
     if a.ncols() != n {
-        return Err(LtiError::dim("expm", "a square matrix", format!("{}x{}", a.nrows(), a.ncols())));
+        return Err(LtiError::dim(
+            "expm",
+            "a square matrix",
+            format!("{}x{}", a.nrows(), a.ncols()),
+        ));
     }
     if !linalg::all_finite(a) {
-        return Err(LtiError::NonFinite { what: "matrix passed to expm".into(), value: f64::NAN });
+        return Err(LtiError::NonFinite {
+            what: "matrix passed to expm".into(),
+            value: f64::NAN,
+        });
     }
     if n == 0 {
         return Ok(Mat::zeros(0, 0));
@@ -57,7 +75,12 @@ pub fn expm(a: &Mat) -> Result<Mat> {
     if norm == 0.0 {
         return Ok(eye);
     }
-    let thetas = [(3usize, 1.495585217958292e-2), (5, 2.539398330063230e-1), (7, 9.504178996162932e-1), (9, 2.097847961257068e0)];
+    let thetas = [
+        (3usize, 1.495585217958292e-2),
+        (5, 2.539398330063230e-1),
+        (7, 9.504178996162932e-1),
+        (9, 2.097847961257068e0),
+    ];
     for (m, th) in thetas {
         if norm <= th {
             return pade_odd(a, m, &eye);
@@ -104,7 +127,10 @@ fn pade13(a: &Mat, eye: &Mat) -> Result<Mat> {
 /// Zero-order-hold discretization matrices `(Ad, Bd)` of `(A, B)` over `ts` seconds.
 pub fn zoh_matrices(a: &Mat, b: &Mat, ts: f64) -> Result<(Mat, Mat)> {
     if !(ts.is_finite() && ts > 0.0) {
-        return Err(LtiError::invalid("ts", format!("sample time must be positive and finite, got {ts}")));
+        return Err(LtiError::invalid(
+            "ts",
+            format!("sample time must be positive and finite, got {ts}"),
+        ));
     }
     let n = a.nrows();
     let m = b.ncols();

@@ -21,7 +21,10 @@ impl Domain {
     /// A discrete domain, validated (`ts > 0`, finite).
     pub fn discrete(ts: f64) -> Result<Self> {
         if !(ts.is_finite() && ts > 0.0) {
-            return Err(LtiError::invalid("ts", format!("sample time must be positive and finite, got {ts}")));
+            return Err(LtiError::invalid(
+                "ts",
+                format!("sample time must be positive and finite, got {ts}"),
+            ));
         }
         Ok(Domain::Discrete { ts })
     }
@@ -51,7 +54,11 @@ impl Domain {
     pub fn check_same(&self, other: &Domain) -> Result<()> {
         match (self, other) {
             (Domain::Continuous, Domain::Continuous) => Ok(()),
-            (Domain::Discrete { ts: a }, Domain::Discrete { ts: b }) if (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) => Ok(()),
+            (Domain::Discrete { ts: a }, Domain::Discrete { ts: b })
+                if (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) =>
+            {
+                Ok(())
+            }
             _ => Err(LtiError::Incompatible(format!("domains differ: {self:?} vs {other:?}"))),
         }
     }

@@ -79,11 +79,18 @@ pub type Result<T> = std::result::Result<T, LtiError>;
 impl LtiError {
     /// Convenience constructor for [`LtiError::DimensionMismatch`].
     pub fn dim(what: impl Into<String>, expected: impl ToString, found: impl ToString) -> Self {
-        LtiError::DimensionMismatch { what: what.into(), expected: expected.to_string(), found: found.to_string() }
+        LtiError::DimensionMismatch {
+            what: what.into(),
+            expected: expected.to_string(),
+            found: found.to_string(),
+        }
     }
     /// Convenience constructor for [`LtiError::Invalid`].
     pub fn invalid(what: impl Into<String>, reason: impl Into<String>) -> Self {
-        LtiError::Invalid { what: what.into(), reason: reason.into() }
+        LtiError::Invalid {
+            what: what.into(),
+            reason: reason.into(),
+        }
     }
 }
 
@@ -91,7 +98,10 @@ impl LtiError {
 pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
     for (i, v) in values.iter().enumerate() {
         if !v.is_finite() {
-            return Err(LtiError::NonFinite { what: format!("{what}[{i}]"), value: *v });
+            return Err(LtiError::NonFinite {
+                what: format!("{what}[{i}]"),
+                value: *v,
+            });
         }
     }
     Ok(())

@@ -18,11 +18,18 @@ pub fn from_rows(what: &str, rows: &[Vec<f64>]) -> Result<Mat> {
     let m = rows.first().map_or(0, |r| r.len());
     for (i, r) in rows.iter().enumerate() {
         if r.len() != m {
-            return Err(LtiError::dim(format!("{what} row {i}"), format!("{m} columns"), format!("{} columns", r.len())));
+            return Err(LtiError::dim(
+                format!("{what} row {i}"),
+                format!("{m} columns"),
+                format!("{} columns", r.len()),
+            ));
         }
         for (j, v) in r.iter().enumerate() {
             if !v.is_finite() {
-                return Err(LtiError::NonFinite { what: format!("{what}[{i}][{j}]"), value: *v });
+                return Err(LtiError::NonFinite {
+                    what: format!("{what}[{i}][{j}]"),
+                    value: *v,
+                });
             }
         }
     }
@@ -31,7 +38,9 @@ pub fn from_rows(what: &str, rows: &[Vec<f64>]) -> Result<Mat> {
 
 /// Rows of a matrix (`out[i][j]` is entry `(i, j)`).
 pub fn to_rows(a: &Mat) -> Vec<Vec<f64>> {
-    (0..a.nrows()).map(|i| (0..a.ncols()).map(|j| a[(i, j)]).collect()).collect()
+    (0..a.nrows())
+        .map(|i| (0..a.ncols()).map(|j| a[(i, j)]).collect())
+        .collect()
 }
 
 /// Column vector from a slice.
@@ -80,13 +89,25 @@ pub fn block2(a: &Mat, b: &Mat, c: &Mat, d: &Mat) -> Mat {
 /// Horizontal concatenation `[a b]` (same row count).
 pub fn hcat(a: &Mat, b: &Mat) -> Mat {
     let ca = a.ncols();
-    Mat::from_fn(a.nrows(), ca + b.ncols(), |i, j| if j < ca { a[(i, j)] } else { b[(i, j - ca)] })
+    Mat::from_fn(a.nrows(), ca + b.ncols(), |i, j| {
+        if j < ca {
+            a[(i, j)]
+        } else {
+            b[(i, j - ca)]
+        }
+    })
 }
 
 /// Vertical concatenation `[a; b]` (same column count).
 pub fn vcat(a: &Mat, b: &Mat) -> Mat {
     let ra = a.nrows();
-    Mat::from_fn(ra + b.nrows(), a.ncols(), |i, j| if i < ra { a[(i, j)] } else { b[(i - ra, j)] })
+    Mat::from_fn(ra + b.nrows(), a.ncols(), |i, j| {
+        if i < ra {
+            a[(i, j)]
+        } else {
+            b[(i - ra, j)]
+        }
+    })
 }
 
 /// Sub-matrix copy of rows `r0..r1` and columns `c0..c1`.
@@ -117,7 +138,9 @@ pub fn norm_fro(a: &Mat) -> f64 {
 
 /// 1-norm (largest absolute column sum).
 pub fn norm1(a: &Mat) -> f64 {
-    (0..a.ncols()).map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max)
+    (0..a.ncols())
+        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// Symmetric part `(a + a^T) / 2`.
@@ -132,7 +155,11 @@ pub fn all_finite(a: &Mat) -> bool {
 
 fn check_square(what: &str, a: &Mat) -> Result<()> {
     if a.nrows() != a.ncols() {
-        return Err(LtiError::dim(what, "a square matrix", format!("{}x{}", a.nrows(), a.ncols())));
+        return Err(LtiError::dim(
+            what,
+            "a square matrix",
+            format!("{}x{}", a.nrows(), a.ncols()),
+        ));
     }
     Ok(())
 }
@@ -144,9 +171,13 @@ pub fn eigenvalues(a: &Mat) -> Result<Vec<C64>> {
         return Ok(vec![]);
     }
     if !all_finite(a) {
-        return Err(LtiError::NonFinite { what: "matrix passed to eigenvalues".into(), value: f64::NAN });
+        return Err(LtiError::NonFinite {
+            what: "matrix passed to eigenvalues".into(),
+            value: f64::NAN,
+        });
     }
-    a.eigenvalues().map_err(|e| LtiError::LinAlg(format!("eigenvalues: {e:?}")))
+    a.eigenvalues()
+        .map_err(|e| LtiError::LinAlg(format!("eigenvalues: {e:?}")))
 }
 
 /// Eigen-decomposition `A V = V diag(w)` with complex eigenvectors (columns of `V`, unit 2-norm).
@@ -190,15 +221,23 @@ pub fn sym_eigen(a: &Mat) -> Result<(Vec<f64>, Mat)> {
 pub fn generalized_eigenvalues(a: &Mat, b: &Mat) -> Result<Vec<(C64, C64)>> {
     check_square("generalized_eigenvalues A", a)?;
     if b.nrows() != a.nrows() || b.ncols() != a.ncols() {
-        return Err(LtiError::dim("generalized_eigenvalues B", format!("{}x{}", a.nrows(), a.ncols()), format!("{}x{}", b.nrows(), b.ncols())));
+        return Err(LtiError::dim(
+            "generalized_eigenvalues B",
+            format!("{}x{}", a.nrows(), a.ncols()),
+            format!("{}x{}", b.nrows(), b.ncols()),
+        ));
     }
     if a.nrows() == 0 {
         return Ok(vec![]);
     }
-    let g = a.generalized_eigen(b).map_err(|e| LtiError::LinAlg(format!("generalized eigen: {e:?}")))?;
+    let g = a
+        .generalized_eigen(b)
+        .map_err(|e| LtiError::LinAlg(format!("generalized eigen: {e:?}")))?;
     let sa = g.S_a();
     let sb = g.S_b();
-    Ok((0..a.nrows()).map(|i| (sa.column_vector()[i], sb.column_vector()[i])).collect())
+    Ok((0..a.nrows())
+        .map(|i| (sa.column_vector()[i], sb.column_vector()[i]))
+        .collect())
 }
 
 /// Thin singular value decomposition `A = U diag(s) V^T`, `s` descending.
@@ -228,7 +267,8 @@ pub fn singular_values(a: &Mat) -> Result<Vec<f64>> {
     if a.nrows().min(a.ncols()) == 0 {
         return Ok(vec![]);
     }
-    a.singular_values().map_err(|e| LtiError::LinAlg(format!("singular values: {e:?}")))
+    a.singular_values()
+        .map_err(|e| LtiError::LinAlg(format!("singular values: {e:?}")))
 }
 
 /// Default rank tolerance, as MATLAB's `rank`: `max(m, n) * eps * sigma_max`.
@@ -273,12 +313,18 @@ pub fn solve(a: &Mat, b: &Mat) -> Result<Mat> {
     let lu = a.partial_piv_lu();
     let x = lu.solve(b);
     if !all_finite(&x) {
-        return Err(LtiError::Singular { what: "matrix in solve".into(), rcond: 0.0 });
+        return Err(LtiError::Singular {
+            what: "matrix in solve".into(),
+            rcond: 0.0,
+        });
     }
     let inv_est = lu.inverse();
     let rc = rcond_from_inverse(a, &inv_est);
     if rc < f64::EPSILON {
-        return Err(LtiError::Singular { what: "matrix in solve".into(), rcond: rc });
+        return Err(LtiError::Singular {
+            what: "matrix in solve".into(),
+            rcond: rc,
+        });
     }
     Ok(x)
 }
@@ -296,11 +342,17 @@ pub fn inverse_with_rcond(a: &Mat) -> Result<(Mat, f64)> {
     }
     let inv = a.partial_piv_lu().inverse();
     if !all_finite(&inv) {
-        return Err(LtiError::Singular { what: "matrix to invert".into(), rcond: 0.0 });
+        return Err(LtiError::Singular {
+            what: "matrix to invert".into(),
+            rcond: 0.0,
+        });
     }
     let rc = rcond_from_inverse(a, &inv);
     if rc < f64::EPSILON {
-        return Err(LtiError::Singular { what: "matrix to invert".into(), rcond: rc });
+        return Err(LtiError::Singular {
+            what: "matrix to invert".into(),
+            rcond: rc,
+        });
     }
     Ok((inv, rc))
 }

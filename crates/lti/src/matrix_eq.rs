@@ -14,10 +14,18 @@ use crate::linalg::{self, Mat};
 fn check(a: &Mat, q: &Mat) -> Result<usize> {
     let n = a.nrows();
     if a.ncols() != n {
-        return Err(LtiError::dim("A", "a square matrix", format!("{}x{}", a.nrows(), a.ncols())));
+        return Err(LtiError::dim(
+            "A",
+            "a square matrix",
+            format!("{}x{}", a.nrows(), a.ncols()),
+        ));
     }
     if q.nrows() != n || q.ncols() != n {
-        return Err(LtiError::dim("Q", format!("{n}x{n}"), format!("{}x{}", q.nrows(), q.ncols())));
+        return Err(LtiError::dim(
+            "Q",
+            format!("{n}x{n}"),
+            format!("{}x{}", q.nrows(), q.ncols()),
+        ));
     }
     Ok(n)
 }

@@ -26,16 +26,29 @@ fn num_vec(v: &Value, field: &str) -> Result<Vec<f64>> {
     arr.iter()
         .enumerate()
         .map(|(i, x)| match x {
-            Value::Number(n) => n.as_f64().ok_or_else(|| err(&format!("{field}[{i}]"), "not a finite number")),
-            Value::Null => Err(err(&format!("{field}[{i}]"), "null (non-finite values are not allowed)")),
-            other => Err(err(&format!("{field}[{i}]"), format!("expected a number, found {other}"))),
+            Value::Number(n) => n
+                .as_f64()
+                .ok_or_else(|| err(&format!("{field}[{i}]"), "not a finite number")),
+            Value::Null => Err(err(
+                &format!("{field}[{i}]"),
+                "null (non-finite values are not allowed)",
+            )),
+            other => Err(err(
+                &format!("{field}[{i}]"),
+                format!("expected a number, found {other}"),
+            )),
         })
         .collect()
 }
 
 fn matrix(v: &Value, field: &str) -> Result<Vec<Vec<f64>>> {
-    let arr = v.as_array().ok_or_else(|| err(field, "expected an array of rows (row-major matrix)"))?;
-    arr.iter().enumerate().map(|(i, r)| num_vec(r, &format!("{field}[{i}]"))).collect()
+    let arr = v
+        .as_array()
+        .ok_or_else(|| err(field, "expected an array of rows (row-major matrix)"))?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, r)| num_vec(r, &format!("{field}[{i}]")))
+        .collect()
 }
 
 fn obj<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>> {
@@ -45,8 +58,15 @@ fn obj<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>> {
 fn check_keys(m: &Map<String, Value>, field: &str, allowed: &[&str]) -> Result<()> {
     for k in m.keys() {
         if !allowed.contains(&k.as_str()) {
-            let prefix = if field.is_empty() { String::new() } else { format!("{field}.") };
-            return Err(err(&format!("{prefix}{k}"), format!("unknown key (expected one of {})", allowed.join(", "))));
+            let prefix = if field.is_empty() {
+                String::new()
+            } else {
+                format!("{field}.")
+            };
+            return Err(err(
+                &format!("{prefix}{k}"),
+                format!("unknown key (expected one of {})", allowed.join(", ")),
+            ));
         }
     }
     Ok(())
@@ -73,11 +93,18 @@ pub fn model_from_value(v: &Value) -> Result<Model> {
         Some(other) => return Err(err("ts", format!("expected a number or null, found {other}"))),
     };
     let domain = Domain::from_ts(ts).map_err(|e| err("ts", e))?;
-    let kinds: Vec<&str> = ["tf", "ss", "zpk"].into_iter().filter(|k| top.contains_key(*k)).collect();
+    let kinds: Vec<&str> = ["tf", "ss", "zpk"]
+        .into_iter()
+        .filter(|k| top.contains_key(*k))
+        .collect();
     if kinds.len() != 1 {
         return Err(LtiError::Parse(format!(
             "expected exactly one of the keys `tf`, `ss`, `zpk`, found {}",
-            if kinds.is_empty() { "none".to_string() } else { kinds.join(", ") }
+            if kinds.is_empty() {
+                "none".to_string()
+            } else {
+                kinds.join(", ")
+            }
         )));
     }
     match kinds[0] {
@@ -92,7 +119,9 @@ pub fn model_from_value(v: &Value) -> Result<Model> {
             if den.is_empty() || den.iter().all(|&c| c == 0.0) {
                 return Err(err("tf.den", "empty or identically zero"));
             }
-            Ok(Model::Tf(Tf::with_domain(&num, &den, domain).map_err(|e| err("tf", e))?))
+            Ok(Model::Tf(
+                Tf::with_domain(&num, &den, domain).map_err(|e| err("tf", e))?,
+            ))
         }
         "ss" => {
             let m = obj(&top["ss"], "ss")?;
@@ -108,7 +137,9 @@ pub fn model_from_value(v: &Value) -> Result<Model> {
                 None => Mat::zeros(cm.nrows(), bm.ncols()),
                 Some(dv) => mat_rows(&matrix(dv, "ss.d")?, "ss.d", cm.nrows(), bm.ncols())?,
             };
-            Ok(Model::Ss(Ss::with_domain(am, bm, cm, dm, domain).map_err(|e| err("ss", e))?))
+            Ok(Model::Ss(
+                Ss::with_domain(am, bm, cm, dm, domain).map_err(|e| err("ss", e))?,
+            ))
         }
         _ => {
             let m = obj(&top["zpk"], "zpk")?;
@@ -127,8 +158,12 @@ pub fn model_from_value(v: &Value) -> Result<Model> {
             };
             let z = pairs("z")?;
             let p = pairs("p")?;
-            let k = get(m, "zpk", "k")?.as_f64().ok_or_else(|| err("zpk.k", "expected a number"))?;
-            Ok(Model::Zpk(Zpk::with_domain(&z, &p, k, domain).map_err(|e| err("zpk", e))?))
+            let k = get(m, "zpk", "k")?
+                .as_f64()
+                .ok_or_else(|| err("zpk.k", "expected a number"))?;
+            Ok(Model::Zpk(
+                Zpk::with_domain(&z, &p, k, domain).map_err(|e| err("zpk", e))?,
+            ))
         }
     }
 }
@@ -141,7 +176,8 @@ pub fn model_from_str(s: &str) -> Result<Model> {
 
 /// Reads a model file.
 pub fn read_model(path: &std::path::Path) -> Result<Model> {
-    let s = std::fs::read_to_string(path).map_err(|e| LtiError::Parse(format!("cannot read {}: {e}", path.display())))?;
+    let s =
+        std::fs::read_to_string(path).map_err(|e| LtiError::Parse(format!("cannot read {}: {e}", path.display())))?;
     model_from_str(&s)
 }
 
@@ -149,7 +185,9 @@ pub fn read_model(path: &std::path::Path) -> Result<Model> {
 pub fn model_to_value(m: &Model) -> Value {
     match m {
         Model::Tf(t) => json!({"tf": {"num": t.num(), "den": t.den()}, "ts": t.ts()}),
-        Model::Ss(s) => json!({"ss": {"a": linalg::to_rows(s.a()), "b": linalg::to_rows(s.b()), "c": linalg::to_rows(s.c()), "d": linalg::to_rows(s.d())}, "ts": s.ts()}),
+        Model::Ss(s) => {
+            json!({"ss": {"a": linalg::to_rows(s.a()), "b": linalg::to_rows(s.b()), "c": linalg::to_rows(s.c()), "d": linalg::to_rows(s.d())}, "ts": s.ts()})
+        }
         Model::Zpk(z) => json!({"zpk": {
             "z": z.zeros().iter().map(|c| [c.re, c.im]).collect::<Vec<_>>(),
             "p": z.poles().iter().map(|c| [c.re, c.im]).collect::<Vec<_>>(),

@@ -79,7 +79,11 @@ pub fn deriv(p: &[f64]) -> Vec<f64> {
     if n <= 1 {
         return vec![0.0];
     }
-    p[..n - 1].iter().enumerate().map(|(i, &c)| c * (n - 1 - i) as f64).collect()
+    p[..n - 1]
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| c * (n - 1 - i) as f64)
+        .collect()
 }
 
 /// Monic polynomial with the given roots; complex roots must come in conjugate pairs for a real result
@@ -184,7 +188,12 @@ pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
         *z = polish(core, &dp, *z);
     }
     pair_conjugates(&mut r);
-    r.sort_by(|a, b| b.norm().partial_cmp(&a.norm()).unwrap_or(std::cmp::Ordering::Equal).then(a.im.partial_cmp(&b.im).unwrap_or(std::cmp::Ordering::Equal)));
+    r.sort_by(|a, b| {
+        b.norm()
+            .partial_cmp(&a.norm())
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.im.partial_cmp(&b.im).unwrap_or(std::cmp::Ordering::Equal))
+    });
     out.extend(r);
     Ok(out)
 }

@@ -70,7 +70,10 @@ fn check_all_finite(what: &str, m: &Mat) -> Result<()> {
     for i in 0..m.nrows() {
         for j in 0..m.ncols() {
             if !m[(i, j)].is_finite() {
-                return Err(LtiError::NonFinite { what: format!("{what}[{i}][{j}]"), value: m[(i, j)] });
+                return Err(LtiError::NonFinite {
+                    what: format!("{what}[{i}][{j}]"),
+                    value: m[(i, j)],
+                });
             }
         }
     }
@@ -92,7 +95,11 @@ impl Ss {
     pub fn with_domain(a: Mat, b: Mat, c: Mat, d: Mat, domain: Domain) -> Result<Self> {
         let n = a.nrows();
         if a.ncols() != n {
-            return Err(LtiError::dim("a", format!("{n}x{n} (square)"), format!("{}x{}", a.nrows(), a.ncols())));
+            return Err(LtiError::dim(
+                "a",
+                format!("{n}x{n} (square)"),
+                format!("{}x{}", a.nrows(), a.ncols()),
+            ));
         }
         if b.nrows() != n {
             return Err(LtiError::dim("b rows", n, b.nrows()));
@@ -101,7 +108,11 @@ impl Ss {
             return Err(LtiError::dim("c columns", n, c.ncols()));
         }
         if d.nrows() != c.nrows() || d.ncols() != b.ncols() {
-            return Err(LtiError::dim("d", format!("{}x{}", c.nrows(), b.ncols()), format!("{}x{}", d.nrows(), d.ncols())));
+            return Err(LtiError::dim(
+                "d",
+                format!("{}x{}", c.nrows(), b.ncols()),
+                format!("{}x{}", d.nrows(), d.ncols()),
+            ));
         }
         check_all_finite("a", &a)?;
         check_all_finite("b", &b)?;
@@ -112,7 +123,13 @@ impl Ss {
 
     /// From row-major nested vectors, continuous time.
     pub fn from_rows(a: &[Vec<f64>], b: &[Vec<f64>], c: &[Vec<f64>], d: &[Vec<f64>]) -> Result<Self> {
-        Ss::try_from(SsRaw { a: a.to_vec(), b: b.to_vec(), c: c.to_vec(), d: Some(d.to_vec()), ts: None })
+        Ss::try_from(SsRaw {
+            a: a.to_vec(),
+            b: b.to_vec(),
+            c: c.to_vec(),
+            d: Some(d.to_vec()),
+            ts: None,
+        })
     }
 
     /// A static gain matrix as a zero-state model.
@@ -182,7 +199,11 @@ impl Ss {
     /// The channel from input `j` to output `i` as a SISO state-space model (same states).
     pub fn channel(&self, i: usize, j: usize) -> Result<Ss> {
         if i >= self.n_outputs() || j >= self.n_inputs() {
-            return Err(LtiError::dim("channel", format!("output < {}, input < {}", self.n_outputs(), self.n_inputs()), format!("({i}, {j})")));
+            return Err(LtiError::dim(
+                "channel",
+                format!("output < {}, input < {}", self.n_outputs(), self.n_inputs()),
+                format!("({i}, {j})"),
+            ));
         }
         let n = self.n_states();
         Ss::with_domain(
@@ -197,11 +218,23 @@ impl Ss {
     /// Similarity transform `x = T z`: `(T^-1 A T, T^-1 B, C T, D)`.
     pub fn similarity(&self, t: &Mat) -> Result<Ss> {
         let ti = linalg::inverse(t)?;
-        Ss::with_domain(&ti * &self.a * t, &ti * &self.b, &self.c * t, self.d.clone(), self.domain)
+        Ss::with_domain(
+            &ti * &self.a * t,
+            &ti * &self.b,
+            &self.c * t,
+            self.d.clone(),
+            self.domain,
+        )
     }
 
     /// Negation `-G` (negates `C` and `D`).
     pub fn neg(&self) -> Ss {
-        Ss { a: self.a.clone(), b: self.b.clone(), c: linalg::scale(&self.c, -1.0), d: linalg::scale(&self.d, -1.0), domain: self.domain }
+        Ss {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            c: linalg::scale(&self.c, -1.0),
+            d: linalg::scale(&self.d, -1.0),
+            domain: self.domain,
+        }
     }
 }

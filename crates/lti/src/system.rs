@@ -53,7 +53,17 @@ impl SsPlant {
     pub fn new(sys: Ss) -> Self {
         let n = sys.n_states();
         let m = sys.n_inputs();
-        SsPlant { x: vec![0.0; n], x0: vec![0.0; n], u_last: vec![0.0; m], t: 0.0, cache_dt: f64::NAN, ad: vec![], bd: vec![], scratch: vec![0.0; n], sys }
+        SsPlant {
+            x: vec![0.0; n],
+            x0: vec![0.0; n],
+            u_last: vec![0.0; m],
+            t: 0.0,
+            cache_dt: f64::NAN,
+            ad: vec![],
+            bd: vec![],
+            scratch: vec![0.0; n],
+            sys,
+        }
     }
 
     /// The wrapped model.
@@ -71,7 +81,10 @@ impl SsPlant {
             None => zoh_matrices(self.sys.a(), self.sys.b(), dt)?,
             Some(ts) => {
                 if (ts - dt).abs() > 1e-9 * ts {
-                    return Err(LtiError::invalid("dt", format!("a discrete model with ts = {ts} cannot be stepped by {dt}")));
+                    return Err(LtiError::invalid(
+                        "dt",
+                        format!("a discrete model with ts = {ts} cannot be stepped by {dt}"),
+                    ));
                 }
                 (self.sys.a().clone(), self.sys.b().clone())
             }
@@ -120,7 +133,10 @@ impl Plant for SsPlant {
             return Err(LtiError::dim("u", m, u.len()));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(LtiError::invalid("dt", format!("must be positive and finite, got {dt}")));
+            return Err(LtiError::invalid(
+                "dt",
+                format!("must be positive and finite, got {dt}"),
+            ));
         }
         crate::error::check_finite("u", u)?;
         self.ensure_cache(dt)?;

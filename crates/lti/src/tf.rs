@@ -42,7 +42,11 @@ impl TryFrom<TfRaw> for Tf {
 
 impl From<Tf> for TfRaw {
     fn from(t: Tf) -> Self {
-        TfRaw { ts: t.domain.ts(), num: t.num, den: t.den }
+        TfRaw {
+            ts: t.domain.ts(),
+            num: t.num,
+            den: t.den,
+        }
     }
 }
 
@@ -64,7 +68,11 @@ impl Tf {
         if poly::is_zero(den) {
             return Err(LtiError::invalid("den", "denominator is identically zero"));
         }
-        Ok(Tf { num: poly::trim(num), den: poly::trim(den), domain })
+        Ok(Tf {
+            num: poly::trim(num),
+            den: poly::trim(den),
+            domain,
+        })
     }
 
     /// A static gain.
@@ -74,7 +82,11 @@ impl Tf {
 
     /// The Laplace variable `s` (continuous) as a transfer function.
     pub fn s() -> Self {
-        Tf { num: vec![1.0, 0.0], den: vec![1.0], domain: Domain::Continuous }
+        Tf {
+            num: vec![1.0, 0.0],
+            den: vec![1.0],
+            domain: Domain::Continuous,
+        }
     }
 
     /// Numerator (descending powers, leading zeros trimmed).
@@ -113,7 +125,11 @@ impl Tf {
     /// The same transfer function with a monic denominator.
     pub fn normalized(&self) -> Tf {
         let l = self.den[0];
-        Tf { num: poly::scale(&self.num, 1.0 / l), den: poly::scale(&self.den, 1.0 / l), domain: self.domain }
+        Tf {
+            num: poly::scale(&self.num, 1.0 / l),
+            den: poly::scale(&self.den, 1.0 / l),
+            domain: self.domain,
+        }
     }
 
     /// Evaluates `G(x)` at a complex point.
@@ -162,13 +178,21 @@ impl Tf {
 
     /// Negation `-G`.
     pub fn neg(&self) -> Tf {
-        Tf { num: poly::scale(&self.num, -1.0), den: self.den.clone(), domain: self.domain }
+        Tf {
+            num: poly::scale(&self.num, -1.0),
+            den: self.den.clone(),
+            domain: self.domain,
+        }
     }
 
     /// Series connection `G2 G1` (`self` first, then `other`).
     pub fn series(&self, other: &Tf) -> Result<Tf> {
         self.domain.check_same(&other.domain)?;
-        Tf::with_domain(&poly::mul(&self.num, &other.num), &poly::mul(&self.den, &other.den), self.domain)
+        Tf::with_domain(
+            &poly::mul(&self.num, &other.num),
+            &poly::mul(&self.den, &other.den),
+            self.domain,
+        )
     }
 
     /// Parallel connection `G1 + G2`.
@@ -183,20 +207,33 @@ impl Tf {
     pub fn feedback(&self, h: &Tf, sign: f64) -> Result<Tf> {
         self.domain.check_same(&h.domain)?;
         if sign != 1.0 && sign != -1.0 {
-            return Err(LtiError::invalid("sign", format!("feedback sign must be +1 or -1, got {sign}")));
+            return Err(LtiError::invalid(
+                "sign",
+                format!("feedback sign must be +1 or -1, got {sign}"),
+            ));
         }
         // G/(1 - sign G H) = nG dH / (dG dH - sign nG nH)
         let num = poly::mul(&self.num, &h.den);
-        let den = poly::sub(&poly::mul(&self.den, &h.den), &poly::scale(&poly::mul(&self.num, &h.num), sign));
+        let den = poly::sub(
+            &poly::mul(&self.den, &h.den),
+            &poly::scale(&poly::mul(&self.num, &h.num), sign),
+        );
         if poly::is_zero(&den) {
-            return Err(LtiError::invalid("feedback", "closed loop is algebraically singular (1 + GH = 0)"));
+            return Err(LtiError::invalid(
+                "feedback",
+                "closed loop is algebraically singular (1 + GH = 0)",
+            ));
         }
         Tf::with_domain(&num, &den, self.domain)
     }
 
     /// Scales by a gain.
     pub fn scaled(&self, k: f64) -> Tf {
-        Tf { num: poly::scale(&self.num, k), den: self.den.clone(), domain: self.domain }
+        Tf {
+            num: poly::scale(&self.num, k),
+            den: self.den.clone(),
+            domain: self.domain,
+        }
     }
 }
 
@@ -226,7 +263,11 @@ pub fn poly_string(p: &[f64], var: &str) -> String {
         }
         let k = n - i;
         let mag = c.abs();
-        let coef = if (mag - 1.0).abs() < 1e-15 && k > 0 { String::new() } else { format!("{} ", format_g(mag)) };
+        let coef = if (mag - 1.0).abs() < 1e-15 && k > 0 {
+            String::new()
+        } else {
+            format!("{} ", format_g(mag))
+        };
         let term = match k {
             0 => format_g(mag),
             1 => format!("{coef}{var}"),

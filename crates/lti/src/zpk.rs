@@ -54,14 +54,20 @@ impl From<Zpk> for ZpkRaw {
 fn check_conjugate(what: &str, v: &[C64]) -> Result<()> {
     for (i, x) in v.iter().enumerate() {
         if !(x.re.is_finite() && x.im.is_finite()) {
-            return Err(LtiError::NonFinite { what: format!("{what}[{i}]"), value: if x.re.is_finite() { x.im } else { x.re } });
+            return Err(LtiError::NonFinite {
+                what: format!("{what}[{i}]"),
+                value: if x.re.is_finite() { x.im } else { x.re },
+            });
         }
         if x.im != 0.0 {
             let tol = 1e-10 * x.norm();
             let partners = v.iter().filter(|y| (**y - x.conj()).norm() <= tol).count();
             let selves = v.iter().filter(|y| (**y - *x).norm() <= tol).count();
             if partners < selves {
-                return Err(LtiError::invalid(format!("{what}[{i}]"), format!("complex value {x} has no conjugate partner")));
+                return Err(LtiError::invalid(
+                    format!("{what}[{i}]"),
+                    format!("complex value {x} has no conjugate partner"),
+                ));
             }
         }
     }
@@ -79,9 +85,17 @@ impl Zpk {
         check_conjugate("z", zeros)?;
         check_conjugate("p", poles)?;
         if !gain.is_finite() {
-            return Err(LtiError::NonFinite { what: "k".into(), value: gain });
+            return Err(LtiError::NonFinite {
+                what: "k".into(),
+                value: gain,
+            });
         }
-        Ok(Zpk { zeros: zeros.to_vec(), poles: poles.to_vec(), gain, domain })
+        Ok(Zpk {
+            zeros: zeros.to_vec(),
+            poles: poles.to_vec(),
+            gain,
+            domain,
+        })
     }
 
     /// Zeros.

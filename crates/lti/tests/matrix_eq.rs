@@ -5,7 +5,9 @@ use cefas_lti::matrix_eq::{dlyap, lyap};
 
 #[test]
 fn lyapunov_residuals_vanish() {
-    let a = Mat::from_fn(3, 3, |i, j| [[-1.0, 2.0, 0.0], [0.0, -3.0, 1.0], [0.5, 0.0, -2.0]][i][j]);
+    let a = Mat::from_fn(3, 3, |i, j| {
+        [[-1.0, 2.0, 0.0], [0.0, -3.0, 1.0], [0.5, 0.0, -2.0]][i][j]
+    });
     let q = linalg::eye(3);
     let x = lyap(&a, &q).unwrap();
     let r = &(&(&a * &x) + &(&x * &linalg::transpose(&a))) + &q;

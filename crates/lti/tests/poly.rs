@@ -23,7 +23,11 @@ fn roots_reproduce_the_polynomial() {
     assert!(r.iter().any(|z| z.norm() == 0.0));
     for z in &r {
         let v = poly::eval_c(&den, *z).norm();
-        let scale: f64 = den.iter().enumerate().map(|(i, c)| c.abs() * z.norm().powi((7 - i) as i32)).sum();
+        let scale: f64 = den
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.abs() * z.norm().powi((7 - i) as i32))
+            .sum();
         assert!(v <= 1e-12 * scale.max(1e-300), "residual {v} at {z} (scale {scale})");
     }
     let back = poly::from_roots(&r);
