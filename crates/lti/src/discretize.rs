@@ -76,17 +76,17 @@ pub fn expm(a: &Mat) -> Result<Mat> {
         return Ok(eye);
     }
     let thetas = [
-        (3usize, 1.495585217958292e-2),
-        (5, 2.539398330063230e-1),
-        (7, 9.504178996162932e-1),
-        (9, 2.097847961257068e0),
+        (3usize, 1.495_585_217_958_292e-2),
+        (5, 2.539_398_330_063_23e-1),
+        (7, 9.504_178_996_162_932e-1),
+        (9, 2.097_847_961_257_068),
     ];
     for (m, th) in thetas {
         if norm <= th {
             return pade_odd(a, m, &eye);
         }
     }
-    let theta13 = 5.371920351148152;
+    let theta13 = 5.371_920_351_148_152;
     let s = ((norm / theta13).log2().ceil()).max(0.0) as i32;
     let a_s = linalg::scale(a, 2f64.powi(-s));
     let mut r = pade13(&a_s, &eye)?;
