@@ -2,6 +2,8 @@
 //! reproduce the thesis it comes from as one HTML report.
 
 mod cmd;
+mod plot;
+mod report;
 mod common;
 
 use clap::{Parser, Subcommand};

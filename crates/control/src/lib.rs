@@ -4,5 +4,8 @@
 //! closed-loop simulator that runs any [`Controller`] on any [`cefas_lti::Plant`].
 
 pub mod controller;
+pub mod kalman;
+pub mod lqg;
+pub mod lqr;
 
 pub use controller::Controller;

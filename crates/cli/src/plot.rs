@@ -1,0 +1,1 @@
+//! Figures with plotters (being written).

@@ -1,0 +1,1 @@
+//! kalman (being written).

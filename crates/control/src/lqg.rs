@@ -1,0 +1,1 @@
+//! lqg (being written).

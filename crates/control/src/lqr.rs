@@ -1,0 +1,1 @@
+//! lqr (being written).
