@@ -1,1 +1,0 @@
-//! analysis: see the module list in lib.rs (being written).

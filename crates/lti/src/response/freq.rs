@@ -1,0 +1,295 @@
+//! Frequency responses: [`freqresp`], [`bode`], [`nyquist`] and automatic frequency grids.
+//!
+//! For a state-space model `H(s) = C (sI - A)^{-1} B + D` is evaluated at `s = j w` (continuous) or
+//! `z = e^{j w T}` (discrete) by one complex LU solve `(sI - A) X = B` per frequency (partial pivoting, on
+//! buffers allocated once for the whole sweep), then `H = C X + D`. A transfer function is evaluated by Horner's
+//! rule on numerator and denominator.
+//!
+//! Bode phase is `arg H` in degrees, unwrapped continuously along the grid (each step brought into
+//! `(-180, 180]`, as `numpy.unwrap`), starting from the principal value at the first frequency.
+//!
+//! [`default_frequencies`] follows python-control's `_default_frequency_range`: the decades spanned by the
+//! magnitudes of the nonzero poles and zeros (discrete ones mapped by `|ln z| / T`), one decade beyond on each
+//! side, 1000 logarithmically spaced points, capped at the Nyquist frequency `pi / T` in discrete time.
+//! [`dense_frequencies`] adds points clustered around every lightly damped pole and zero (spacing proportional to
+//! the damping), which the margin and peak searches need so that no narrow resonance is stepped over.
+
+use crate::convert::tf2ss;
+use crate::error::{check_finite, LtiError, Result};
+use crate::response::cplx;
+use crate::{Domain, Ss, Tf, C64};
+
+/// Frequency response of a MIMO model, `h[i][j][k]` from input `j` to output `i` at `w[k]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreqResponse {
+    /// Frequencies (rad/s).
+    pub w: Vec<f64>,
+    /// Complex response.
+    pub h: Vec<Vec<Vec<C64>>>,
+}
+
+/// Bode data of one channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bode {
+    /// Frequencies (rad/s).
+    pub w: Vec<f64>,
+    /// Magnitude `|H(jw)|` (absolute, not dB).
+    pub mag: Vec<f64>,
+    /// Phase in degrees, unwrapped.
+    pub phase_deg: Vec<f64>,
+}
+
+/// Nyquist data of one channel: `H(jw)` for `w` in the grid (the mirror image for negative `w` is the conjugate).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nyquist {
+    /// Frequencies (rad/s).
+    pub w: Vec<f64>,
+    /// Real parts.
+    pub re: Vec<f64>,
+    /// Imaginary parts.
+    pub im: Vec<f64>,
+}
+
+fn check_w(w: &[f64]) -> Result<()> {
+    check_finite("w", w)?;
+    if let Some((k, v)) = w.iter().enumerate().find(|(_, v)| **v < 0.0) {
+        return Err(LtiError::invalid("w", format!("frequencies must be >= 0, w[{k}] = {v}")));
+    }
+    Ok(())
+}
+
+/// The complex point of the transfer variable at frequency `w`.
+pub fn eval_point(domain: Domain, w: f64) -> C64 {
+    match domain {
+        Domain::Continuous => C64::new(0.0, w),
+        Domain::Discrete { ts } => C64::from_polar(1.0, w * ts),
+    }
+}
+
+/// `H(s)` at one complex point `s` for every channel, row-major `p x m`; `None` where `sI - A` is singular
+/// (a pole at `s`). Uses caller buffers `mbuf` (`n*n`) and `rbuf` (`n*m`).
+fn eval_ss_at(sys: &Ss, s: C64, mbuf: &mut [C64], rbuf: &mut [C64], out: &mut [C64]) -> bool {
+    let (n, m, p) = (sys.n_states(), sys.n_inputs(), sys.n_outputs());
+    let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
+    for i in 0..n {
+        for j in 0..n {
+            mbuf[i * n + j] = C64::new(-a[(i, j)], 0.0);
+        }
+        mbuf[i * n + i] += s;
+        for j in 0..m {
+            rbuf[i * m + j] = C64::new(b[(i, j)], 0.0);
+        }
+    }
+    let ok = n == 0 || cplx::solve_in_place(n, mbuf, m, rbuf);
+    for i in 0..p {
+        for j in 0..m {
+            let mut acc = C64::new(d[(i, j)], 0.0);
+            if ok {
+                for l in 0..n {
+                    acc += rbuf[l * m + j] * c[(i, l)];
+                }
+            } else {
+                acc = C64::new(f64::INFINITY, f64::NAN);
+            }
+            out[i * m + j] = acc;
+        }
+    }
+    ok
+}
+
+/// Evaluates every channel of `sys` at one complex point `s` (`H(s)`, row-major `p x m`).
+pub fn eval_ss(sys: &Ss, s: C64) -> Vec<C64> {
+    let (n, m, p) = (sys.n_states(), sys.n_inputs(), sys.n_outputs());
+    let mut mb = vec![C64::new(0.0, 0.0); n * n];
+    let mut rb = vec![C64::new(0.0, 0.0); n * m];
+    let mut out = vec![C64::new(0.0, 0.0); p * m];
+    eval_ss_at(sys, s, &mut mb, &mut rb, &mut out);
+    out
+}
+
+/// Frequency response of a state-space model at the frequencies `w` (rad/s, `>= 0`).
+pub fn freqresp(sys: &Ss, w: &[f64]) -> Result<FreqResponse> {
+    check_w(w)?;
+    let (n, m, p) = (sys.n_states(), sys.n_inputs(), sys.n_outputs());
+    let mut h = vec![vec![vec![C64::new(0.0, 0.0); w.len()]; m]; p];
+    let mut mb = vec![C64::new(0.0, 0.0); n * n];
+    let mut rb = vec![C64::new(0.0, 0.0); n * m];
+    let mut out = vec![C64::new(0.0, 0.0); p * m];
+    for (k, &wk) in w.iter().enumerate() {
+        eval_ss_at(sys, eval_point(sys.domain(), wk), &mut mb, &mut rb, &mut out);
+        for i in 0..p {
+            for j in 0..m {
+                h[i][j][k] = out[i * m + j];
+            }
+        }
+    }
+    Ok(FreqResponse { w: w.to_vec(), h })
+}
+
+/// Frequency response of a transfer function at `w` (rad/s).
+pub fn freqresp_tf(tf: &Tf, w: &[f64]) -> Result<Vec<C64>> {
+    check_w(w)?;
+    Ok(w.iter().map(|&wk| tf.freq_eval(wk)).collect())
+}
+
+/// Unwraps a phase sequence in degrees so that successive differences lie in `(-180, 180]` (as `numpy.unwrap`).
+pub fn unwrap_deg(phase: &mut [f64]) {
+    let mut offset = 0.0;
+    for k in 1..phase.len() {
+        let raw_prev = phase[k - 1] - offset;
+        let d = phase[k] - raw_prev;
+        let mut dd = (d + 180.0).rem_euclid(360.0) - 180.0;
+        if dd == -180.0 && d > 0.0 {
+            dd = 180.0;
+        }
+        offset += dd - d;
+        phase[k] += offset;
+    }
+}
+
+fn bode_from(w: &[f64], h: &[C64]) -> Bode {
+    let mag = h.iter().map(|z| z.norm()).collect();
+    let mut phase_deg: Vec<f64> = h.iter().map(|z| z.im.atan2(z.re).to_degrees()).collect();
+    unwrap_deg(&mut phase_deg);
+    Bode {
+        w: w.to_vec(),
+        mag,
+        phase_deg,
+    }
+}
+
+/// Bode data of every channel, `out[i][j]`.
+pub fn bode(sys: &Ss, w: &[f64]) -> Result<Vec<Vec<Bode>>> {
+    let f = freqresp(sys, w)?;
+    Ok(f.h.iter().map(|row| row.iter().map(|h| bode_from(w, h)).collect()).collect())
+}
+
+/// Bode data of a transfer function.
+pub fn bode_tf(tf: &Tf, w: &[f64]) -> Result<Bode> {
+    Ok(bode_from(w, &freqresp_tf(tf, w)?))
+}
+
+/// Nyquist data of a transfer function.
+pub fn nyquist_tf(tf: &Tf, w: &[f64]) -> Result<Nyquist> {
+    let h = freqresp_tf(tf, w)?;
+    Ok(Nyquist {
+        w: w.to_vec(),
+        re: h.iter().map(|z| z.re).collect(),
+        im: h.iter().map(|z| z.im).collect(),
+    })
+}
+
+/// Nyquist data of channel `(i, j)` of a state-space model.
+pub fn nyquist(sys: &Ss, i: usize, j: usize, w: &[f64]) -> Result<Nyquist> {
+    let ch = sys.channel(i, j)?;
+    let f = freqresp(&ch, w)?;
+    let h = &f.h[0][0];
+    Ok(Nyquist {
+        w: w.to_vec(),
+        re: h.iter().map(|z| z.re).collect(),
+        im: h.iter().map(|z| z.im).collect(),
+    })
+}
+
+/// Features (natural frequencies in rad/s and damping ratios) of poles and zeros for grid construction:
+/// continuous roots as is, discrete ones mapped by `s = ln(z) / T`. Roots at the origin (magnitude `<= 1e-12`, or at `z = 1`) and
+/// discrete roots on the negative real axis are skipped.
+pub fn features(roots: &[C64], domain: Domain) -> Vec<(f64, f64)> {
+    let mut out = vec![];
+    for &r in roots {
+        let s = match domain {
+            Domain::Continuous => r,
+            Domain::Discrete { ts } => {
+                if r.norm() == 0.0 || (r.im.abs() < 1e-12 && r.re <= 0.0) || (r - C64::new(1.0, 0.0)).norm() < 1e-10 {
+                    continue;
+                }
+                C64::new(r.norm().ln() / ts, r.im.atan2(r.re) / ts)
+            }
+        };
+        let wn = s.norm();
+        if !wn.is_finite() || wn <= 1e-12 {
+            continue;
+        }
+        out.push((wn, (s.re.abs() / wn).min(1.0)));
+    }
+    out
+}
+
+fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    if n < 2 {
+        return vec![10f64.powf(a)];
+    }
+    (0..n).map(|k| 10f64.powf(a + (b - a) * k as f64 / (n - 1) as f64)).collect()
+}
+
+/// The decade range `(lo, hi)` (log10 of rad/s) of the features, one decade beyond each side; `(-1, 2)` when
+/// there are none; capped at the Nyquist frequency in discrete time.
+pub fn feature_decades(feat: &[(f64, f64)], domain: Domain) -> (f64, f64) {
+    let ws: Vec<f64> = feat.iter().map(|f| f.0).filter(|w| *w > 0.0).collect();
+    let (mut lo, mut hi) = if ws.is_empty() {
+        (-1.0, 2.0)
+    } else {
+        let mn = ws.iter().cloned().fold(f64::INFINITY, f64::min);
+        let mx = ws.iter().cloned().fold(0.0, f64::max);
+        (mn.log10().floor() - 1.0, mx.log10().ceil() + 1.0)
+    };
+    if let Domain::Discrete { ts } = domain {
+        let nyq = (std::f64::consts::PI / ts).log10();
+        if hi > nyq {
+            hi = nyq;
+        }
+        if lo >= hi {
+            lo = hi - 3.0;
+        }
+    }
+    (lo, hi)
+}
+
+/// Default Bode grid of a transfer function (1000 points; see the module docs).
+pub fn default_frequencies_tf(tf: &Tf) -> Result<Vec<f64>> {
+    let mut roots = tf.poles()?;
+    roots.extend(tf.zeros()?);
+    let (lo, hi) = feature_decades(&features(&roots, tf.domain()), tf.domain());
+    Ok(logspace(lo, hi, 1000))
+}
+
+/// Default Bode grid of a state-space model (poles and, for SISO models, transmission zeros of its transfer
+/// function).
+pub fn default_frequencies(sys: &Ss) -> Result<Vec<f64>> {
+    let mut roots = sys.poles()?;
+    if sys.is_siso() && sys.n_states() > 0 {
+        if let Ok(tf) = crate::convert::ss2tf(sys) {
+            roots.extend(tf.zeros().unwrap_or_default());
+        }
+    }
+    let (lo, hi) = feature_decades(&features(&roots, sys.domain()), sys.domain());
+    Ok(logspace(lo, hi, 1000))
+}
+
+/// A dense, sorted grid over `[10^lo, 10^hi]`: `per_decade` log-spaced points plus clusters around each
+/// feature `(wn, zeta)` spaced by `0.2 max(zeta, 1e-9) wn` out to `+-30` steps.
+pub fn dense_frequencies(feat: &[(f64, f64)], lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
+    let n = (((hi - lo) * per_decade as f64).ceil() as usize).max(2) + 1;
+    let mut w = logspace(lo, hi, n);
+    let (wl, wh) = (10f64.powf(lo), 10f64.powf(hi));
+    for &(wn, zeta) in feat {
+        let z = zeta.max(1e-9);
+        if z > 0.3 {
+            continue;
+        }
+        for k in -30i32..=30 {
+            let x = wn * (0.2 * z * k as f64).exp();
+            if x > wl && x < wh {
+                w.push(x);
+            }
+        }
+    }
+    w.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+    w.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * b.abs());
+    w
+}
+
+/// Convenience: realization of a transfer function for the state-space paths.
+pub fn tf_ss(tf: &Tf) -> Result<Ss> {
+    tf2ss(tf)
+}
