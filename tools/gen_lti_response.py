@@ -32,6 +32,13 @@ def model(entry):
     return ct.ss(a, b, c, d, ts) if ts else ct.ss(a, b, c, d)
 
 
+def model_json(entry):
+    """The entry in the cefas model-file form ({"tf": ...} or {"ss": ...}, plus "ts")."""
+    out = {k: entry[k] for k in ("tf", "ss") if k in entry}
+    out["ts"] = entry["ts"]
+    return out
+
+
 def ss_mats(entry):
     s = entry["ss"]
     return tuple(np.array(s[k], dtype=float) for k in "abcd")
@@ -44,6 +51,13 @@ def cplx(v):
 def fl(x):
     x = float(x)
     return x if math.isfinite(x) else None
+
+
+def is_stable_strict(g):
+    """Stable with margin: Re p < -1e-12 ||A||_1 (a rigid-body pole computed as -1e-13 is an integrator)."""
+    a = np.asarray(g.A)
+    p = np.linalg.eigvals(a)
+    return bool(np.all(p.real < -1e-12 * max(np.linalg.norm(a, 1), 1e-300)))
 
 
 def is_stable(sysm):
@@ -125,7 +139,7 @@ def gen_time(S):
         im = ct.impulse_response(g, T=t, squeeze=False)
         ys = np.asarray(st.outputs)  # (p, m, nt)
         yi = np.asarray(im.outputs)
-        rec = {"name": name, "ts": e["ts"], "t": t.tolist(), "default_tfinal": tfinal, "default_n": int(tdef.size),
+        rec = {"name": name, "model": model_json(e), "ts": e["ts"], "t": t.tolist(), "default_tfinal": tfinal, "default_n": int(tdef.size),
                "step": ys.tolist(), "impulse": yi.tolist()}
         # Forced response to an arbitrary (random + sine) input; states from a random x0.
         gs = ct.ss(g)
@@ -231,7 +245,7 @@ def gen_stepinfo(S):
             continue
         g = ct.ss(model(e))
         a, b, c, d = (np.asarray(g.A), np.asarray(g.B), np.asarray(g.C), np.asarray(g.D))
-        rec = {"name": name, "stable": is_stable(g), "channels": []}
+        rec = {"name": name, "model": model_json(e), "stable": is_stable_strict(g), "channels": []}
         if not rec["stable"]:
             out.append(rec)
             continue
@@ -272,7 +286,7 @@ def gen_freq(S):
         H = np.asarray(gs(1j * w) if not g.isdtime(strict=True) else gs(np.exp(1j * w * g.dt)))
         if H.ndim == 1:
             H = H[None, None, :]
-        rec = {"name": name, "w": w.tolist(), "re": H.real.tolist(), "im": H.imag.tolist()}
+        rec = {"name": name, "model": model_json(e), "w": w.tolist(), "re": H.real.tolist(), "im": H.imag.tolist()}
         if g.issiso():
             h = H[0, 0]
             rec["mag"] = np.abs(h).tolist()
@@ -310,7 +324,7 @@ def gen_margins(S):
         Tv = np.abs(L / (1 + L))
         Dv = np.abs((1 - L) / (1 + L))
         cl = ct.feedback(gt, 1)
-        rec = {"name": name, "gm": fl(gm), "pm": fl(pm), "sm": fl(sm), "wpc": fl(wpc), "wgc": fl(wgc), "wms": fl(wms),
+        rec = {"name": name, "model": model_json(e), "gm": fl(gm), "pm": fl(pm), "sm": fl(sm), "wpc": fl(wpc), "wgc": fl(wgc), "wms": fl(wms),
                "all_gm": [fl(x) for x in np.atleast_1d(GM)], "all_wpc": [fl(x) for x in np.atleast_1d(W180)],
                "all_pm": [fl(x) for x in np.atleast_1d(PM)], "all_wgc": [fl(x) for x in np.atleast_1d(WC)],
                "all_sm": [fl(x) for x in np.atleast_1d(SM)], "all_wms": [fl(x) for x in np.atleast_1d(WS)],
@@ -329,7 +343,7 @@ def gen_rlocus(S):
         g = model(e)
         r = ct.root_locus_map(g, gains)
         loci = np.asarray(r.loci)
-        out.append({"name": name, "gains": gains, "roots": [cplx(row) for row in loci]})
+        out.append({"name": name, "model": model_json(e), "gains": gains, "roots": [cplx(row) for row in loci]})
     return out
 
 

@@ -3,7 +3,9 @@
 //! [`expm`] is the scaling-and-squaring algorithm with diagonal Pade approximants of degree 3, 5, 7, 9 or 13 of
 //! Higham, "The scaling and squaring method for the matrix exponential revisited", SIAM J. Matrix Anal. Appl.
 //! 26(4), 2005 (MATLAB's `expm`, scipy's `expm`): the degree and the number of squarings `s` are chosen from
-//! `||A||_1` against the thresholds `theta_m` so that the backward error is below the unit roundoff.
+//! `||A||_1` against the thresholds `theta_m` so that the backward error is below the unit roundoff. A matrix
+//! whose 1-norm at least halves under Parlett-Reinsch balancing by powers of two is exponentiated balanced,
+//! `e^A = D e^{D^-1 A D} D^-1` (exact scaling).
 //!
 //! [`c2d_zoh`] discretizes with a zero-order hold by the block exponential
 //! `expm([[A, B], [0, 0]] Ts) = [[Ad, Bd], [0, I]]` (Van Loan, "Computing integrals involving the matrix
@@ -94,6 +96,22 @@ pub fn expm(a: &Mat) -> Result<Mat> {
     if n == 0 {
         return Ok(Mat::zeros(0, 0));
     }
+    if linalg::norm1(a) == 0.0 {
+        return Ok(linalg::eye(n));
+    }
+    // Balancing by powers of two (exact): e^A = D e^{D^-1 A D} D^-1. It shrinks ||A||_1 for badly scaled
+    // matrices (the actuator's entries span 1e-5..1e7), so fewer squarings and a smaller backward error.
+    let mut bal = a.clone();
+    let d = crate::poly::balance_in_place(&mut bal);
+    if linalg::norm1(&bal) < 0.5 * linalg::norm1(a) {
+        let e = expm_unbalanced(&bal)?;
+        return Ok(Mat::from_fn(n, n, |i, j| e[(i, j)] * d[i] / d[j]));
+    }
+    expm_unbalanced(a)
+}
+
+fn expm_unbalanced(a: &Mat) -> Result<Mat> {
+    let n = a.nrows();
     let norm = linalg::norm1(a);
     let eye = linalg::eye(n);
     if norm == 0.0 {

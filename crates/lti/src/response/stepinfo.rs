@@ -7,10 +7,14 @@
 //!   `y_init + 0.9 (y_final - y_init)` (limits configurable);
 //! - **SettlingTime**: the last instant at which the error `|y(t) - y_final|` leaves the band
 //!   `0.02 Delta` (threshold configurable); 0 if the response never leaves it;
-//! - **SettlingMin / SettlingMax**: the minimum and maximum of `y` once it has risen (`t >= t_hi`);
+//! - **SettlingMin / SettlingMax**: the minimum and maximum of `y` once it has risen (`t >= t_hi`); for a
+//!   response creeping monotonically to its final value the bound approached as `t -> inf` is `y_final`;
 //! - **Overshoot**: `100 max(0, max_t s (y - y_final)) / Delta` percent;
 //! - **Undershoot**: `100 max(0, max_t s (y_init - y)) / Delta` percent;
-//! - **Peak**: `max_t |y(t) - y_init|` and **PeakTime** where it occurs.
+//! - **Peak**: `max_t |y(t) - y_init|` and **PeakTime** where it occurs. When that maximum is only approached
+//!   as `t -> inf` (a response creeping up to its final value without overshoot, so that the sampled maximum
+//!   is the last sample), Peak is the supremum `|y_final - y_init|` and PeakTime is `inf`: MATLAB's value would
+//!   depend on the simulated horizon.
 //!
 //! Nothing is snapped to the grid. For a continuous model the response between samples is evaluated
 //! exactly, `x(t_k + tau) = e^{A tau} x_k + int_0^tau e^{A s} ds B u`, and crossing instants are refined by
@@ -122,6 +126,13 @@ fn characteristics(
     out.peak = peak_v;
     out.peak_time = peak_t;
     let delta = y_final - y_init;
+    // A response whose largest deviation is its last sample, already within a small fraction of the final
+    // value, approaches its peak |y_final - y_init| only as t -> inf: report that supremum, at t = inf, instead of
+    // a value that depends on the simulated horizon.
+    if nt > 1 && peak_t >= t[nt - 1] && (y[nt - 1] - y_final).abs() <= 0.5 * opts.settling_threshold * delta.abs() {
+        out.peak = delta.abs();
+        out.peak_time = f64::INFINITY;
+    }
     if delta == 0.0 {
         return out;
     }
@@ -155,6 +166,14 @@ fn characteristics(
         let (_, m2) = refined_extreme(t, y, &mut |k, tt| -eval(k, tt), &|v| -v, start);
         out.settling_max = mx.max(m1);
         out.settling_min = mn.min(-m2);
+        // Creeping up (down) to the final value: the supremum (infimum) is y_final, reached as t -> inf.
+        let settled_end = (y[nt - 1] - y_final).abs() <= 0.5 * opts.settling_threshold * ad;
+        if settled_end && out.settling_max == y[nt - 1] && y[nt - 1] <= y_final {
+            out.settling_max = y_final;
+        }
+        if settled_end && out.settling_min == y[nt - 1] && y[nt - 1] >= y_final {
+            out.settling_min = y_final;
+        }
     }
     // Overshoot and undershoot from refined extremes of s*y.
     let (_, smax) = refined_extreme(t, y, &mut |k, tt| s * eval(k, tt), &|v| s * v, 0);
@@ -267,7 +286,13 @@ fn dc_matrix(sys: &Ss) -> Result<linalg::Mat> {
 pub fn stepinfo(sys: &Ss, opts: &StepInfoOptions) -> Result<Vec<Vec<StepInfo>>> {
     opts.validate()?;
     let (p, m, n) = (sys.n_outputs(), sys.n_inputs(), sys.n_states());
-    if !sys.is_stable()? {
+    // Stable with a margin: a rigid-body pole computed as -1e-13 is an integrator, not a stable mode.
+    let anorm = linalg::norm1(sys.a());
+    let stable = sys.poles()?.iter().all(|&z| match sys.ts() {
+        None => z.re < -1e-12 * anorm.max(1e-300),
+        Some(_) => z.norm() < 1.0 - 1e-12,
+    });
+    if !stable {
         return Ok(vec![vec![StepInfo::nan(); m]; p]);
     }
     let yf = dc_matrix(sys)?;
