@@ -315,8 +315,14 @@ def gen_margins(S):
         # Sensitivity peaks and balanced disk margin on a very fine grid (numpy, not the Rust code).
         if gt.isctime():
             wd = ct.freqplot._default_frequency_range(gt)
-            wf = np.logspace(math.log10(wd[0]) - 2, math.log10(wd[-1]) + 2, 400001)
+            top = max(wd[-1] * 100, 1e3 * max([abs(x) for x in np.atleast_1d(WC)] + [1.0]))
+            wf = np.logspace(math.log10(wd[0]) - 2, math.log10(top), 400001)
             L = gt(1j * wf)
+            # Endpoints: L(0) (if finite) and L(j inf) (the ratio of leading coefficients if biproper).
+            num, den = gt.num[0][0], gt.den[0][0]
+            linf = num[0] / den[0] if len(num) == len(den) else 0.0
+            ends = [linf] + ([num[-1] / den[-1]] if den[-1] != 0 else [])
+            L = np.concatenate([L, np.array(ends, dtype=complex)])
         else:
             wf = np.linspace(0, math.pi / gt.dt, 400001)
             L = gt(np.exp(1j * wf * gt.dt))
@@ -329,7 +335,7 @@ def gen_margins(S):
                "all_pm": [fl(x) for x in np.atleast_1d(PM)], "all_wgc": [fl(x) for x in np.atleast_1d(WC)],
                "all_sm": [fl(x) for x in np.atleast_1d(SM)], "all_wms": [fl(x) for x in np.atleast_1d(WS)],
                "poly_check_ok": bool(ok), "closed_loop_stable": is_stable(cl),
-               "ms": float(np.max(Sv)), "mt": float(np.max(Tv)), "st_peak": float(np.max(Dv))}
+               "ms": fl(np.max(Sv)), "mt": fl(np.max(Tv)), "st_peak": fl(np.max(Dv))}
         out.append(rec)
     return out
 

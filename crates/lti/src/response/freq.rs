@@ -10,7 +10,8 @@
 //!
 //! [`default_frequencies`] follows python-control's `_default_frequency_range`: the decades spanned by the
 //! magnitudes of the nonzero poles and zeros (discrete ones mapped by `|ln z| / T`), one decade beyond on each
-//! side, 1000 logarithmically spaced points, capped at the Nyquist frequency `pi / T` in discrete time.
+//! side rounded to whole decades, 1000 logarithmically spaced points; in discrete time the range includes
+//! `0.9 pi/T` and is capped at the Nyquist frequency `pi / T`.
 //! [`dense_frequencies`] adds points clustered around every lightly damped pole and zero (spacing proportional to
 //! the damping), which the margin and peak searches need so that no narrow resonance is stepped over.
 
@@ -222,22 +223,26 @@ fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n).map(|k| 10f64.powf(a + (b - a) * k as f64 / (n - 1) as f64)).collect()
 }
 
-/// The decade range `(lo, hi)` (log10 of rad/s) of the features, one decade beyond each side; `(-1, 2)` when
-/// there are none; capped at the Nyquist frequency in discrete time.
+/// The decade range `(lo, hi)` (log10 of rad/s) of the features, one decade beyond each side rounded to the
+/// nearest integer (ties to even, as `numpy.rint`); `(-1, 1)` when there are none. In discrete time the range
+/// is widened to include `0.9 pi/T` and capped at the Nyquist frequency `pi/T`.
 pub fn feature_decades(feat: &[(f64, f64)], domain: Domain) -> (f64, f64) {
     let ws: Vec<f64> = feat.iter().map(|f| f.0).filter(|w| *w > 0.0).collect();
-    let (mut lo, mut hi) = if ws.is_empty() {
-        (-1.0, 2.0)
+    let (mn, mx) = if ws.is_empty() {
+        (1.0, 1.0)
     } else {
-        let mn = ws.iter().cloned().fold(f64::INFINITY, f64::min);
-        let mx = ws.iter().cloned().fold(0.0, f64::max);
-        (mn.log10().floor() - 1.0, mx.log10().ceil() + 1.0)
+        (
+            ws.iter().cloned().fold(f64::INFINITY, f64::min),
+            ws.iter().cloned().fold(0.0, f64::max),
+        )
     };
+    let mut lo = (mn.log10() - 1.0).round_ties_even();
+    let mut hi = (mx.log10() + 1.0).round_ties_even();
     if let Domain::Discrete { ts } = domain {
-        let nyq = (std::f64::consts::PI / ts).log10();
-        if hi > nyq {
-            hi = nyq;
-        }
+        let nyq = std::f64::consts::PI / ts;
+        let fi = (0.9 * nyq).log10();
+        lo = lo.min(fi);
+        hi = hi.max(fi).min(nyq.log10());
         if lo >= hi {
             lo = hi - 3.0;
         }

@@ -13,7 +13,12 @@
 //!   axis), including `w = 0` when `L(0)` is finite and `<= 0`; the gain margin there is the ratio
 //!   `GM = 1 / |L(j w_180)|`. Spurious sign changes at imaginary-axis poles or zeros are discarded by checking
 //!   that the refined point has `|Im L| <= 1e-6 |L|`.
-//! - **stability margin**: interior local minima of `|1 + L(jw)|`, refined by Brent's parabolic search.
+//! - **stability margin**: interior local minima of `|1 + L(jw)|` that dip at least `1e-9` (relative) below
+//!   their grid neighbours, refined by Brent's parabolic search.
+//!
+//! In discrete time the Nyquist frequency `pi/T`, where `|1 + L|` is stationary, is a stability-margin
+//! candidate too. The grid is also extended downwards while `|L|` still approaches 1 towards low frequencies (integrators
+//! put the gain crossover below the lowest pole or zero).
 //!
 //! The minimum margins follow python-control's `stability_margins`: the gain margin closest to 1 in
 //! `|ln GM|`, the phase margin smallest in `|PM|`, the smallest stability margin; `inf` (frequency NaN) when
@@ -151,8 +156,26 @@ struct Loop<'a> {
 
 impl Loop<'_> {
     fn grid(&self) -> Vec<f64> {
-        let (lo, mut hi) = feature_decades(&self.feat, self.domain);
+        let (mut lo, mut hi) = feature_decades(&self.feat, self.domain);
         if self.domain.is_continuous() {
+            // Extend downwards while |L| still moves towards 1 there (integrators push the gain crossover
+            // below the lowest pole or zero), and one decade past a crossing found that way.
+            for _ in 0..15 {
+                let a = (self.eval)(10f64.powf(lo)).norm();
+                let b = (self.eval)(10f64.powf(lo - 1.0)).norm();
+                if !(a.is_finite() && b.is_finite()) {
+                    break;
+                }
+                if (a - 1.0) * (b - 1.0) < 0.0 {
+                    lo -= 2.0;
+                    break;
+                }
+                if (b - 1.0).abs() < (a - 1.0).abs() && (b / a - 1.0).abs() > 0.01 {
+                    lo -= 1.0;
+                } else {
+                    break;
+                }
+            }
             // Extend upwards while the loop gain is still above 1 at the top.
             let mut guard = 0;
             while (self.eval)(10f64.powf(hi)).norm() > 1.0 && guard < 15 {
@@ -237,8 +260,24 @@ fn all_margins_loop(lp: &Loop) -> AllMargins {
     for k in 1..w.len().saturating_sub(1) {
         if d[k] <= d[k - 1] && d[k] < d[k + 1] {
             let (x, v) = golden_max(&mut |x| -((lp.eval)(x) + C64::new(1.0, 0.0)).norm(), w[k - 1], w[k + 1]);
-            out.sm_frequencies.push(x);
-            out.stability_margins.push(-v);
+            // A genuine minimum dips measurably below its neighbours; rounding noise where |1 + L| ~ 1 does not.
+            let dip = (d[k - 1].max(d[k + 1]) + v) / (-v).max(1e-300);
+            if dip > 1e-9 {
+                out.sm_frequencies.push(x);
+                out.stability_margins.push(-v);
+            }
+        }
+    }
+    // In discrete time |1 + L| is stationary at the Nyquist frequency (symmetry of e^{jwT}): a minimum there
+    // counts (as python-control's polynomial method finds it).
+    if let Domain::Discrete { ts } = lp.domain {
+        let wn = std::f64::consts::PI / ts;
+        let dn = ((lp.eval)(wn) + C64::new(1.0, 0.0)).norm();
+        if let Some(&dl) = d.last() {
+            if dn < dl && dn.is_finite() {
+                out.sm_frequencies.push(wn);
+                out.stability_margins.push(dn);
+            }
         }
     }
     dedup_sorted(&mut out.gm_frequencies, &mut out.gain_margins);
@@ -270,8 +309,11 @@ fn sup_loop(lp: &Loop, g: &dyn Fn(C64) -> f64) -> (f64, f64) {
     let w = lp.grid();
     let vals: Vec<f64> = w.iter().map(|&x| g((lp.eval)(x))).collect();
     let mut best_w = 0.0;
-    let mut best = g((lp.eval)(0.0));
-    if !best.is_finite() {
+    // At w = 0 an integrator makes L infinite: use a huge finite value for the limit (S -> 0, T -> 1).
+    let l0 = (lp.eval)(0.0);
+    let l0 = if l0.re.is_finite() && l0.im.is_finite() { l0 } else { C64::new(1e150, 0.0) };
+    let mut best = g(l0);
+    if best.is_nan() {
         best = f64::NEG_INFINITY;
     }
     let mut kbest = None;

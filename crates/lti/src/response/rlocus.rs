@@ -1,7 +1,8 @@
 //! Root locus and pole-zero map.
 //!
-//! The closed-loop poles of `1 + k L(s) = 0`, `L = N/D`, are the roots of `D(s) + k N(s)` (balanced companion
-//! eigenvalues, Newton-polished, [`crate::poly::roots`]). Where the leading coefficient cancels the missing roots
+//! The closed-loop poles of `1 + k L(s) = 0`, `L = N/D`, are the roots of `D(s) + k N(s)`: eigenvalues of the
+//! balanced companion matrix (as `numpy.roots`, backward stable; no Newton polishing, which would spoil the
+//! symmetric spread of multiple-root clusters where branches meet). Where the leading coefficient cancels the missing roots
 //! have gone to infinity and are reported as `inf`.
 //!
 //! **Branches** are kept continuous by matching the roots at each gain to those at the previous gain: the pair
@@ -42,11 +43,37 @@ pub struct PzMap {
     pub zeros: Vec<C64>,
 }
 
+/// Roots as the eigenvalues of the balanced companion matrix, without Newton polishing: backward stable, so
+/// that clusters of multiple roots keep their symmetric spread (a polished cluster reconstructs its polynomial
+/// worse).
+fn companion_roots(p: &[f64]) -> Result<Vec<C64>> {
+    let p = poly::trim(p);
+    let nz = p.iter().rev().take_while(|&&c| c == 0.0).count();
+    let core = &p[..p.len() - nz];
+    let mut out = vec![C64::new(0.0, 0.0); nz];
+    let n = core.len().saturating_sub(1);
+    if n == 0 {
+        return Ok(out);
+    }
+    let mut comp = crate::linalg::zeros(n, n);
+    for j in 0..n {
+        comp[(0, j)] = -core[j + 1] / core[0];
+    }
+    for i in 1..n {
+        comp[(i, i - 1)] = 1.0;
+    }
+    poly::balance_in_place(&mut comp);
+    let mut r = crate::linalg::eigenvalues(&comp)?;
+    poly::pair_conjugates(&mut r);
+    out.extend(r);
+    Ok(out)
+}
+
 fn closed_loop_roots(num: &[f64], den: &[f64], k: f64) -> Result<Vec<C64>> {
     let n = den.len() - 1;
     let p = poly::add(den, &poly::scale(num, k));
     let pt = poly::trim(&p);
-    let mut r = if pt.len() <= 1 { vec![] } else { poly::roots(&pt)? };
+    let mut r = if pt.len() <= 1 { vec![] } else { companion_roots(&pt)? };
     while r.len() < n {
         r.push(C64::new(f64::INFINITY, 0.0));
     }
