@@ -30,6 +30,7 @@ use cefas_lti::{linalg, Mat, Plant, Ss, Tf};
 
 use crate::error::{PlantError, Result};
 use crate::params::{ActuatorModelKind, ActuatorParams};
+use crate::structure::balance_diag;
 
 /// A linear actuator model (full or reduced) with its matrices.
 #[derive(Debug, Clone)]
@@ -191,11 +192,16 @@ impl Actuator {
     }
 
     /// Transfer function voltage -> output `which` (0 position, 1 velocity, 2 force).
+    ///
+    /// The denominator is `prod (s - lambda_i)` over the eigenvalues of the balanced `A`; the numerator follows
+    /// from the Markov parameters `M_k = C A^k B` (computed on the unbalanced matrices, so structural zeros stay
+    /// exact): `num_k = sum_{j<=k} a_j M_{k-j}` for `G = num/den`, `den = s^n + a_1 s^{n-1} + ..`. Leading
+    /// numerator coefficients below `1e-12` of the magnitude of their terms are cancellation noise and dropped.
     pub fn tf(&self, which: usize) -> Result<Tf> {
         if which > 2 {
             return Err(PlantError::param("output", which, "must be 0 (position), 1 (velocity) or 2 (force)"));
         }
-        Ok(cefas_lti::convert::ss2tf(&self.ss()?.channel(which, 0)?)?)
+        Ok(siso_tf(&self.a, &linalg::sub(&self.b2, 0, self.n_states(), 0, 1), &linalg::sub(&self.c, which, which + 1, 0, self.n_states()))?)
     }
 
     /// Steady load velocity per volt, from the DC balance of the motor with relaxed springs:
@@ -246,6 +252,36 @@ impl Actuator {
     }
 }
 
+/// Strictly proper SISO transfer function of `(A, b, c)` by balanced eigenvalues and Markov parameters.
+pub fn siso_tf(a: &Mat, b: &Mat, c: &Mat) -> Result<Tf> {
+    let n = a.nrows();
+    let d = balance_diag(a);
+    let mut ab = a.clone();
+    for i in 0..n {
+        for j in 0..n {
+            ab[(i, j)] = a[(i, j)] * d[j] / d[i];
+        }
+    }
+    let eig = linalg::eigenvalues(&ab)?;
+    let den = cefas_lti::poly::from_roots(&eig);
+    let mut markov = Vec::with_capacity(n);
+    let mut v = b.clone();
+    for _ in 0..n {
+        markov.push((0..n).map(|i| c[(0, i)] * v[(i, 0)]).sum::<f64>());
+        v = a * &v;
+    }
+    let mut num = vec![0.0; n];
+    let mut mag = vec![0.0; n];
+    for k in 0..n {
+        for j in 0..=k {
+            num[k] += den[j] * markov[k - j];
+            mag[k] += (den[j] * markov[k - j]).abs();
+        }
+    }
+    let first = (0..n).find(|&k| num[k].abs() > 1e-12 * mag[k]).unwrap_or(n - 1);
+    Ok(Tf::new(&num[first..], &den)?)
+}
+
 /// End-stop state of the simulated actuator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopMode {
@@ -263,12 +299,26 @@ struct Zoh {
     bd: Vec<f64>,
 }
 
+/// Zoh matrices computed in balanced coordinates (`A_b = D^{-1} A D`, `B_b = D^{-1} B`, powers of two, so
+/// exact), then transformed back: `A_d = D A_bd D^{-1}`, `B_d = D B_bd`. The actuator's entries span 1e-5..1e7;
+/// balancing first keeps the matrix exponential accurate to about 1e-13 (1e-8 without it).
 fn zoh(a: &Mat, b: &Mat, t: f64) -> Result<Zoh> {
     let n = a.nrows();
-    let (ad, bd) = zoh_matrices(a, b, t)?;
+    let d = balance_diag(a);
+    let mut ab = a.clone();
+    let mut bb = b.clone();
+    for i in 0..n {
+        for j in 0..n {
+            ab[(i, j)] = a[(i, j)] * d[j] / d[i];
+        }
+        for j in 0..b.ncols() {
+            bb[(i, j)] = b[(i, j)] / d[i];
+        }
+    }
+    let (ad, bd) = zoh_matrices(&ab, &bb, t)?;
     Ok(Zoh {
-        ad: (0..n * n).map(|k| ad[(k / n, k % n)]).collect(),
-        bd: (0..n * 2).map(|k| bd[(k / 2, k % 2)]).collect(),
+        ad: (0..n * n).map(|k| ad[(k / n, k % n)] * d[k / n] / d[k % n]).collect(),
+        bd: (0..n * 2).map(|k| bd[(k / 2, k % 2)] * d[k / 2]).collect(),
     })
 }
 
@@ -412,6 +462,17 @@ impl ActuatorPlant {
         Ok(())
     }
 
+    /// Puts the load exactly on the stop (the pinned dynamics keep it there up to rounding).
+    fn hold_on_stop(&mut self, mode: StopMode) {
+        let b = match mode {
+            StopMode::AtLower => 0.0,
+            StopMode::AtUpper => self.act.params.stroke_m,
+            StopMode::Free => return,
+        };
+        self.x[self.act.pos] = b;
+        self.x[self.act.vel] = 0.0;
+    }
+
     fn pushing(&self, mode: StopMode, x: &[f64]) -> bool {
         let f = self.net_force(x);
         match mode {
@@ -486,6 +547,7 @@ impl ActuatorPlant {
                 let mode = self.mode;
                 if self.pushing(mode, end) {
                     self.x.copy_from_slice(end);
+                    self.hold_on_stop(mode);
                     return Ok(());
                 }
                 // Bisection for the release time (the net force stops pushing into the stop).
@@ -505,6 +567,7 @@ impl ActuatorPlant {
                 }
                 self.solve_at(true, &self.x, u, hi, &mut mid_x)?;
                 self.x.copy_from_slice(&mid_x);
+                self.hold_on_stop(mode);
                 self.mode = StopMode::Free;
                 self.events += 1;
                 remaining -= hi;
@@ -517,6 +580,7 @@ impl ActuatorPlant {
         let pinned = self.mode != StopMode::Free;
         self.solve_at(pinned, &self.x, u, remaining, end)?;
         self.x.copy_from_slice(end);
+        self.hold_on_stop(self.mode);
         if self.x[pos] < 0.0 || self.x[pos] > stroke {
             self.x[pos] = self.x[pos].clamp(0.0, stroke);
             self.x[vel] = 0.0;

@@ -27,6 +27,7 @@ pub struct Line {
     settings: LineParams,
     state: RollingState,
     noise_std: f64,
+    gap_reference: f64,
 }
 
 impl Line {
@@ -42,13 +43,15 @@ impl Line {
     pub fn from_parts(act: Actuator, rolling: RollingModel, settings: LineParams) -> Result<Self> {
         settings.validate(act.params())?;
         let plant = ActuatorPlant::new(act, settings.initial_position_m)?;
-        let state = rolling.solve_exit(rolling.params().entry_thickness_m - settings.initial_position_m)?;
+        let gap_reference = rolling.params().entry_thickness_m;
+        let state = rolling.solve_exit(gap_reference - settings.initial_position_m)?;
         let mut line = Line {
             act: plant,
             rolling,
             settings,
             state,
             noise_std: 0.0,
+            gap_reference,
         };
         line.refresh()?;
         Ok(line)
@@ -84,9 +87,15 @@ impl Line {
         self.act.position()
     }
 
-    /// Roll gap `h_f = h_e - x_L` (m).
+    /// Roll gap `h_f = h_e - x_L` (m), with `h_e` the nominal entry thickness of the parameters: an
+    /// entry-thickness disturbance changes the strip, not the roll position.
     pub fn gap(&self) -> f64 {
-        self.rolling.params().entry_thickness_m - self.act.position()
+        self.gap_reference - self.act.position()
+    }
+
+    /// The gap reference `h_e` (m): the nominal entry thickness, `gap = h_e - x_L`.
+    pub fn gap_reference(&self) -> f64 {
+        self.gap_reference
     }
 
     /// Selects the output quantity.
@@ -94,7 +103,8 @@ impl Line {
         self.settings.output = output;
     }
 
-    /// Disturbance: a new entry thickness (m), effective immediately.
+    /// Disturbance: a new entry thickness of the strip (m), effective immediately; the gap keeps its
+    /// reference, so the draft changes by the same amount.
     pub fn set_entry_thickness(&mut self, h_e: f64) -> Result<()> {
         let old = self.rolling.clone();
         self.rolling.set_entry_thickness(h_e)?;
@@ -144,7 +154,7 @@ impl Line {
 
     /// The line output (with gain) for the load at `position` (static map; used by trim and linearization).
     pub fn output_at_position(&self, position: f64) -> Result<f64> {
-        let s = self.rolling.solve_exit(self.rolling.params().entry_thickness_m - position)?;
+        let s = self.rolling.solve_exit(self.gap_reference - position)?;
         Ok(self.settings.output_gain * select(self.settings.output, &s, position))
     }
 

@@ -215,8 +215,8 @@ impl RollingModel {
         let r = p.roll_radius_m;
         let mu = p.friction;
         let dh = h0 - h_f;
-        let cos_a = 1.0 - dh / (2.0 * r);
-        let alpha = cos_a.clamp(-1.0, 1.0).acos();
+        // 1 - cos(alpha) = 2 sin^2(alpha/2): accurate for tiny drafts too.
+        let alpha = 2.0 * (dh / (4.0 * r)).sqrt().min(1.0).asin();
         let max_angle = mu.atan();
         if alpha > max_angle {
             return Err(PlantError::BiteRefused {
@@ -226,7 +226,7 @@ impl RollingModel {
                 max_draft: self.max_draft(),
             });
         }
-        let strain = (h0 / h_f).ln();
+        let strain = (dh / h_f).ln_1p();
         let flow = p.strength_coefficient_pa * strain.powf(p.hardening_exponent) / (p.hardening_exponent + 1.0);
         let yp = 2.0 / 3f64.sqrt() * flow;
         let s = (r / h_f).sqrt();
