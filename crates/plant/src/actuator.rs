@@ -51,7 +51,12 @@ impl Actuator {
     /// The model of the given kind from validated parameters.
     pub fn new(kind: ActuatorModelKind, p: &ActuatorParams) -> Result<Self> {
         p.validate()?;
-        let (la, ra, d, j) = (p.inductance_h, p.resistance_ohm, p.viscous_friction_nm_s_per_rad, p.inertia_kg_m2);
+        let (la, ra, d, j) = (
+            p.inductance_h,
+            p.resistance_ohm,
+            p.viscous_friction_nm_s_per_rad,
+            p.inertia_kg_m2,
+        );
         let (ke, kt) = (p.back_emf_v_s_per_rad, p.torque_constant_nm_per_a);
         let (km, ks, ml, ms, cs) = (
             p.motor_stiffness_n_per_m,
@@ -199,9 +204,18 @@ impl Actuator {
     /// numerator coefficients below `1e-12` of the magnitude of their terms are cancellation noise and dropped.
     pub fn tf(&self, which: usize) -> Result<Tf> {
         if which > 2 {
-            return Err(PlantError::param("output", which, "must be 0 (position), 1 (velocity) or 2 (force)"));
+            return Err(PlantError::param(
+                "output",
+                which,
+                "must be 0 (position), 1 (velocity) or 2 (force)",
+            ));
         }
-        Ok(siso_tf(&self.a, &linalg::sub(&self.b2, 0, self.n_states(), 0, 1), &linalg::sub(&self.c, which, which + 1, 0, self.n_states()))?)
+        let n = self.n_states();
+        siso_tf(
+            &self.a,
+            &linalg::sub(&self.b2, 0, n, 0, 1),
+            &linalg::sub(&self.c, which, which + 1, 0, n),
+        )
     }
 
     /// Steady load velocity per volt, from the DC balance of the motor with relaxed springs:
@@ -584,7 +598,11 @@ impl ActuatorPlant {
         if self.x[pos] < 0.0 || self.x[pos] > stroke {
             self.x[pos] = self.x[pos].clamp(0.0, stroke);
             self.x[vel] = 0.0;
-            self.mode = if self.x[pos] == 0.0 { StopMode::AtLower } else { StopMode::AtUpper };
+            self.mode = if self.x[pos] == 0.0 {
+                StopMode::AtLower
+            } else {
+                StopMode::AtUpper
+            };
         }
         Ok(())
     }
@@ -635,7 +653,10 @@ impl Plant for ActuatorPlant {
             return Err(cefas_lti::LtiError::dim("u", 1, u.len()));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(cefas_lti::LtiError::invalid("dt", format!("must be positive and finite, got {dt}")));
+            return Err(cefas_lti::LtiError::invalid(
+                "dt",
+                format!("must be positive and finite, got {dt}"),
+            ));
         }
         cefas_lti::error::check_finite("u", u)?;
         let lim = self.act.params.voltage_limit_v;

@@ -46,7 +46,9 @@ pub enum PlantError {
         strain: f64,
     },
     /// The exit thickness is not positive (the gap is closed).
-    #[error("gap closed: exit thickness h_f = {exit_thickness:.6e} m (entry {entry_thickness} m, position {position} m)")]
+    #[error(
+        "gap closed: exit thickness h_f = {exit_thickness:.6e} m (entry {entry_thickness} m, position {position} m)"
+    )]
     GapClosed {
         /// `h_f` (m).
         exit_thickness: f64,

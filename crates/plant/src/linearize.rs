@@ -52,7 +52,9 @@ pub fn trim(line: &Line, target: f64) -> Result<Trim> {
     let stroke = line.actuator().actuator().params().stroke_m;
     let g = line.gap_reference();
     let offset = rp.entry_thickness_m - g; // draft = x_L + offset
-    let x_max = stroke.min(g * (1.0 - 1e-12)).min((line.rolling().max_draft() - offset) * (1.0 - 1e-12));
+    let x_max = stroke
+        .min(g * (1.0 - 1e-12))
+        .min((line.rolling().max_draft() - offset) * (1.0 - 1e-12));
     let f = |x: f64| line.output_at_position(x).map(|y| y - target);
     let (mut lo, mut hi) = (0.0, x_max);
     let (flo, fhi) = (f(lo)?, f(hi)?);

@@ -323,7 +323,10 @@ impl ActuatorParams {
     pub fn validate(&self) -> Result<()> {
         positive("actuator.inductance_h", self.inductance_h)?;
         positive("actuator.resistance_ohm", self.resistance_ohm)?;
-        non_negative("actuator.viscous_friction_nm_s_per_rad", self.viscous_friction_nm_s_per_rad)?;
+        non_negative(
+            "actuator.viscous_friction_nm_s_per_rad",
+            self.viscous_friction_nm_s_per_rad,
+        )?;
         positive("actuator.inertia_kg_m2", self.inertia_kg_m2)?;
         non_negative("actuator.back_emf_v_s_per_rad", self.back_emf_v_s_per_rad)?;
         positive("actuator.torque_constant_nm_per_a", self.torque_constant_nm_per_a)?;
@@ -350,7 +353,11 @@ impl LineParams {
     pub fn validate(&self, actuator: &ActuatorParams) -> Result<()> {
         finite("line.output_gain", self.output_gain)?;
         if self.output_gain == 0.0 {
-            return Err(PlantError::param("line.output_gain", self.output_gain, "must not be zero"));
+            return Err(PlantError::param(
+                "line.output_gain",
+                self.output_gain,
+                "must not be zero",
+            ));
         }
         non_negative("line.initial_position_m", self.initial_position_m)?;
         if self.initial_position_m > actuator.stroke_m {

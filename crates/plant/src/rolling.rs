@@ -244,7 +244,8 @@ impl RollingModel {
         let exit = |phi: f64| yp * h_of(phi) / h_f * (mu * big_h(phi)).exp();
         let entry = |phi: f64| yp * h_of(phi) / h0 * (mu * (h0_big - big_h(phi))).exp();
         let w = p.width();
-        let integral = simpson(exit, 0.0, phi_n, p.quadrature_panels) + simpson(entry, phi_n, alpha, p.quadrature_panels);
+        let integral =
+            simpson(exit, 0.0, phi_n, p.quadrature_panels) + simpson(entry, phi_n, alpha, p.quadrature_panels);
         let force = w * r * integral;
         let l = (r * dh).sqrt();
         let h_ave = 0.5 * (h0 + h_f);

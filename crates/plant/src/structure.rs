@@ -69,7 +69,11 @@ pub const PBH_TOL: f64 = 1e-10;
 fn rank_test(m: &Mat) -> Result<RankTest> {
     let (rank, tol, sv) = linalg::rank(m, None)?;
     let smax = sv.first().copied().unwrap_or(0.0);
-    let smin = sv.iter().copied().take(m.nrows().min(m.ncols())).fold(f64::INFINITY, f64::min);
+    let smin = sv
+        .iter()
+        .copied()
+        .take(m.nrows().min(m.ncols()))
+        .fold(f64::INFINITY, f64::min);
     Ok(RankTest {
         rank,
         tol,
@@ -164,7 +168,11 @@ pub fn analyze(sys: &Ss) -> Result<Structure> {
     let n = sys.n_states();
     let (a, b, c) = (sys.a(), sys.b(), sys.c());
     let naive_c = rank_test(&ctrb(a, b, false))?;
-    let naive_o = rank_test(&linalg::transpose(&ctrb(&linalg::transpose(a), &linalg::transpose(c), false)))?;
+    let naive_o = rank_test(&linalg::transpose(&ctrb(
+        &linalg::transpose(a),
+        &linalg::transpose(c),
+        false,
+    )))?;
     let d = balance_diag(a);
     let dm = linalg::diag(&d);
     let dinv = linalg::diag(&d.iter().map(|v| 1.0 / v).collect::<Vec<_>>());
@@ -175,9 +183,19 @@ pub fn analyze(sys: &Ss) -> Result<Structure> {
     let rho = eig.iter().map(|e| e.norm()).fold(0.0f64, f64::max).max(1e-300);
     let at = linalg::scale(&ab, 1.0 / rho);
     let scaled_c = rank_test(&ctrb(&at, &bb, true))?;
-    let scaled_o = rank_test(&linalg::transpose(&ctrb(&linalg::transpose(&at), &linalg::transpose(&cb), true)))?;
-    let norm_ab = linalg::singular_values(&linalg::hcat(&ab, &bb))?.first().copied().unwrap_or(1.0);
-    let norm_ac = linalg::singular_values(&linalg::vcat(&ab, &cb))?.first().copied().unwrap_or(1.0);
+    let scaled_o = rank_test(&linalg::transpose(&ctrb(
+        &linalg::transpose(&at),
+        &linalg::transpose(&cb),
+        true,
+    )))?;
+    let norm_ab = linalg::singular_values(&linalg::hcat(&ab, &bb))?
+        .first()
+        .copied()
+        .unwrap_or(1.0);
+    let norm_ac = linalg::singular_values(&linalg::vcat(&ab, &cb))?
+        .first()
+        .copied()
+        .unwrap_or(1.0);
     let mut pbh = Vec::with_capacity(n);
     for e in &eig {
         let mut re = ab.clone();
@@ -194,7 +212,9 @@ pub fn analyze(sys: &Ss) -> Result<Structure> {
             observability_margin: om / norm_ac,
         });
     }
-    let minimal = pbh.iter().all(|m| m.controllability_margin > PBH_TOL && m.observability_margin > PBH_TOL);
+    let minimal = pbh
+        .iter()
+        .all(|m| m.controllability_margin > PBH_TOL && m.observability_margin > PBH_TOL);
     Ok(Structure {
         n_states: n,
         naive_controllability: naive_c,

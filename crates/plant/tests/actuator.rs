@@ -57,7 +57,11 @@ fn check_tf_and_poles(name: &str) {
     }
     assert!(worst < 1e-8, "{name} tf coefficients: worst relative error {worst:.3e}");
     // The constant term is the rigid-body pole at 0: rounding noise in both.
-    assert!((den[nd - 1] / lead).abs() < 1e-8 * den_ref[nd - 2].abs(), "{name} constant term {}", den[nd - 1]);
+    assert!(
+        (den[nd - 1] / lead).abs() < 1e-8 * den_ref[nd - 2].abs(),
+        "{name} constant term {}",
+        den[nd - 1]
+    );
     // Poles: each reference pole matched within 1e-8 relative (absolute 1e-8 for the zero pole).
     let poles = act.ss_position().unwrap().poles().unwrap();
     let mut used = vec![false; poles.len()];
@@ -78,7 +82,11 @@ fn check_tf_and_poles(name: &str) {
     assert!(worst_p < 1e-8, "{name} poles: worst relative error {worst_p:.3e}");
     let zeros = tf.zeros().unwrap();
     assert_eq!(zeros.len(), 1);
-    assert!(rel(zeros[0].re, -150.0) < 1e-8 && zeros[0].im.abs() < 1e-8, "{name} zero {:?}", zeros[0]);
+    assert!(
+        rel(zeros[0].re, -150.0) < 1e-8 && zeros[0].im.abs() < 1e-8,
+        "{name} zero {:?}",
+        zeros[0]
+    );
     eprintln!("{name}: tf coefficient error {worst:.2e}, pole error {worst_p:.2e}");
 }
 
@@ -96,8 +104,16 @@ fn reduced_model_tf_and_poles_match_python_control() {
 fn pbh_says_the_full_model_is_minimal() {
     let act = model("actuator7");
     let s = structure::analyze(&act.ss_position().unwrap()).unwrap();
-    let min_c = s.pbh.iter().map(|m| m.controllability_margin).fold(f64::INFINITY, f64::min);
-    let min_o = s.pbh.iter().map(|m| m.observability_margin).fold(f64::INFINITY, f64::min);
+    let min_c = s
+        .pbh
+        .iter()
+        .map(|m| m.controllability_margin)
+        .fold(f64::INFINITY, f64::min);
+    let min_o = s
+        .pbh
+        .iter()
+        .map(|m| m.observability_margin)
+        .fold(f64::INFINITY, f64::min);
     eprintln!(
         "naive ranks ctrb {} obsv {}; scaled ranks ctrb {} (cond {:.2e}) obsv {} (cond {:.2e}); PBH min margins \
          ctrb {min_c:.2e} obsv {min_o:.2e}",
@@ -135,7 +151,11 @@ fn pbh_says_the_full_model_is_minimal() {
     let aug = cefas_lti::Ss::new(a, b, c, cefas_lti::linalg::zeros(1, 1)).unwrap();
     let s2 = structure::analyze(&aug).unwrap();
     assert!(!s2.minimal);
-    let hidden = s2.pbh.iter().map(|m| m.observability_margin).fold(f64::INFINITY, f64::min);
+    let hidden = s2
+        .pbh
+        .iter()
+        .map(|m| m.observability_margin)
+        .fold(f64::INFINITY, f64::min);
     eprintln!("hidden-mode observability margin {hidden:.2e}");
     assert!(hidden < 1e-13 && min_o > 1e4 * hidden);
 }
@@ -146,7 +166,11 @@ fn open_loop_step_ramps_at_the_dc_slope() {
     for name in ["actuator7", "actuator5"] {
         let slope_ref = f[name]["ramp_slope"].as_f64().unwrap();
         let act = model(name);
-        assert!(rel(act.ramp_slope(), slope_ref) < 1e-9, "physical DC slope vs tf: {}", act.ramp_slope());
+        assert!(
+            rel(act.ramp_slope(), slope_ref) < 1e-9,
+            "physical DC slope vs tf: {}",
+            act.ramp_slope()
+        );
         let mut p = ActuatorPlant::new(act, 0.02).unwrap();
         let mut y = [0.0; 3];
         let mut xs = vec![];
@@ -156,7 +180,10 @@ fn open_loop_step_ramps_at_the_dc_slope() {
             xs.push(y[0]);
         }
         let slope = xs[69] - xs[59]; // metres over the last second, per volt
-        assert!(rel(slope, slope_ref) < 1e-4, "{name}: simulated slope {slope:.6e} vs {slope_ref:.6e}");
+        assert!(
+            rel(slope, slope_ref) < 1e-4,
+            "{name}: simulated slope {slope:.6e} vs {slope_ref:.6e}"
+        );
         assert!(rel(y[1], slope_ref) < 1e-4, "{name}: velocity {:.6e}", y[1]);
         assert_eq!(p.mode(), StopMode::Free);
     }
@@ -241,7 +268,9 @@ fn without_limits_the_simulation_is_the_exact_zoh_solution() {
         let n = act.n_states();
         let mut p = ActuatorPlant::new(act, 0.07).unwrap();
         p.reset(Some(&x0)).unwrap();
-        let scale: Vec<f64> = (0..n).map(|i| xr.iter().map(|x| x[i].abs()).fold(0.0, f64::max)).collect();
+        let scale: Vec<f64> = (0..n)
+            .map(|i| xr.iter().map(|x| x[i].abs()).fold(0.0, f64::max))
+            .collect();
         let mut worst: f64 = 0.0;
         for (k, &uk) in u.iter().enumerate() {
             p.step(&[uk], 0.1).unwrap();

@@ -21,7 +21,10 @@ fn printed_coefficients_are_not_all_stable() {
     let tf051 = catalog::get("tf051").unwrap().tf_pa().unwrap();
     let rhp: Vec<_> = tf051.poles().unwrap().into_iter().filter(|p| p.re > 0.0).collect();
     assert_eq!(rhp.len(), 2, "tf051 has an unstable pair as printed");
-    assert!((rhp[0].re - 6.5e-6).abs() < 1e-6 && (rhp[0].im.abs() - 0.0754).abs() < 1e-3, "{rhp:?}");
+    assert!(
+        (rhp[0].re - 6.5e-6).abs() < 1e-6 && (rhp[0].im.abs() - 0.0754).abs() < 1e-3,
+        "{rhp:?}"
+    );
     assert!(!catalog::get("tf71_LA").unwrap().tf_pa().unwrap().is_stable().unwrap());
     assert!(catalog::get("tf71").unwrap().tf_pa().unwrap().is_stable().unwrap());
     assert!(catalog::get("tf21_sys").unwrap().tf_pa().unwrap().is_stable().unwrap());

@@ -103,9 +103,16 @@ fn two_way_coupling_shows_the_actuator_cannot_hold_roll_forces() {
     // Stall force of the motor through the screw: K_t (10 V / R_a) / h.
     let a = PlantParams::default().actuator;
     let stall = a.torque_constant_nm_per_a * (10.0 / a.resistance_ohm) / a.h();
-    eprintln!("two-way at 10 V after 1 s: position {x:.3e} m, roll force {:.1} N (stall force {stall:.1} N)", y[0]);
+    eprintln!(
+        "two-way at 10 V after 1 s: position {x:.3e} m, roll force {:.1} N (stall force {stall:.1} N)",
+        y[0]
+    );
     assert!(x < 1e-4, "the roll pushes the load back: {x}");
-    assert!(y[0] < 1.5 * stall, "roll force {} cannot exceed what the actuator delivers", y[0]);
+    assert!(
+        y[0] < 1.5 * stall,
+        "roll force {} cannot exceed what the actuator delivers",
+        y[0]
+    );
     // One way, the same second of 10 V reaches a draft of about 3 cm/s * 1 s and MN forces (or the bite limit).
     p.line.coupling = Coupling::OneWay;
     let mut one = Line::new(&p).unwrap();

@@ -66,6 +66,9 @@ fn linear_model_predicts_a_one_percent_step() {
         100.0 * rel_final,
         100.0 * rel_worst
     );
-    assert!((final_lin / target - 0.01).abs() < 1e-4, "the linear step is 1 %: {final_lin}");
+    assert!(
+        (final_lin / target - 0.01).abs() < 1e-4,
+        "the linear step is 1 %: {final_lin}"
+    );
     assert!(rel_final < 0.02 && rel_worst < 0.02);
 }

@@ -24,7 +24,8 @@ fn toml_round_trip_and_partial_files() {
     let p = PlantParams::default();
     let q = PlantParams::from_toml_str(&p.to_toml_string()).unwrap();
     assert_eq!(p, q);
-    let q = PlantParams::from_toml_str("[rolling]\nentry_thickness_m = 0.5\n[line]\noutput = \"peak_pressure\"\n").unwrap();
+    let q =
+        PlantParams::from_toml_str("[rolling]\nentry_thickness_m = 0.5\n[line]\noutput = \"peak_pressure\"\n").unwrap();
     assert_eq!(q.rolling.entry_thickness_m, 0.5);
     assert_eq!(q.rolling.friction, 0.3);
     assert_eq!(q.line.output, cefas_plant::LineOutput::PeakPressure);
@@ -52,7 +53,10 @@ fn bad_values_name_field_and_value() {
     assert!(e.contains("line.initial_position_m") && e.contains("0.3"), "{e}");
     let p = PlantParams::default();
     let e = p.rolling.validate_reduction("reduction", 0.05).unwrap_err();
-    assert!(matches!(e, PlantError::InvalidParam { ref field, .. } if field == "reduction"), "{e}");
+    assert!(
+        matches!(e, PlantError::InvalidParam { ref field, .. } if field == "reduction"),
+        "{e}"
+    );
     assert!(p.rolling.validate_reduction("reduction", 0.06).is_err());
     assert!(p.rolling.validate_reduction("reduction", 0.049).is_ok());
 }

@@ -32,7 +32,12 @@ fn matches_the_scipy_quad_fixture() {
             ("torque", s.torque, 1e-8),
             ("power", s.power, 1e-8),
         ] {
-            assert!(rel(ours, g(name)) < tol, "{name} at dh={}: {ours} vs {}", g("reduction"), g(name));
+            assert!(
+                rel(ours, g(name)) < tol,
+                "{name} at dh={}: {ours} vs {}",
+                g("reduction"),
+                g(name)
+            );
         }
     }
 }
@@ -42,7 +47,10 @@ fn frictionless_limit_gives_the_plane_strain_flow_stress() {
     // mu -> 0 with the draft shrinking as mu^2 R / 4 (so the rolls still bite and a neutral point exists).
     let mut last = f64::INFINITY;
     for mu in [0.04, 0.02, 0.01, 0.005, 0.0025] {
-        let p = RollingParams { friction: mu, ..RollingParams::default() };
+        let p = RollingParams {
+            friction: mu,
+            ..RollingParams::default()
+        };
         let m = RollingModel::new(p.clone()).unwrap();
         let dh = mu * mu * p.roll_radius_m / 4.0;
         let s = m.solve_reduction(dh).unwrap();
@@ -64,7 +72,10 @@ fn integrated_and_closed_form_force_agree_within_ten_percent() {
         let s = m.solve_reduction(dh).unwrap();
         worst = worst.max(rel(s.force_integrated, s.force_closed_form));
     }
-    eprintln!("worst |F_int - F_eq3.6| / F_eq3.6 over 1e-7 m .. {:.4} m: {worst:.4}", 0.99 * max);
+    eprintln!(
+        "worst |F_int - F_eq3.6| / F_eq3.6 over 1e-7 m .. {:.4} m: {worst:.4}",
+        0.99 * max
+    );
     assert!(worst < 0.10);
 }
 
@@ -120,8 +131,12 @@ fn edges() {
     // frictions and thicknesses the solve never reports NoNeutralPoint.
     for h0 in [1e-5, 1e-3, 0.05, 0.5] {
         for mu in [0.01, 0.1, 0.3, 0.8] {
-            let m = RollingModel::new(RollingParams { entry_thickness_m: h0, friction: mu, ..RollingParams::default() })
-                .unwrap();
+            let m = RollingModel::new(RollingParams {
+                entry_thickness_m: h0,
+                friction: mu,
+                ..RollingParams::default()
+            })
+            .unwrap();
             for k in 1..=20 {
                 let dh = (m.max_draft() * 0.999).min(h0 * 0.999) * k as f64 / 20.0;
                 let r = m.solve_reduction(dh);
@@ -134,14 +149,24 @@ fn edges() {
 #[test]
 fn quadrature_is_converged() {
     let coarse = model().solve_reduction(0.01).unwrap();
-    let p = RollingParams { quadrature_panels: 2048, ..RollingParams::default() };
+    let p = RollingParams {
+        quadrature_panels: 2048,
+        ..RollingParams::default()
+    };
     let fine = RollingModel::new(p).unwrap().solve_reduction(0.01).unwrap();
     assert!(rel(coarse.force_integrated, fine.force_integrated) < 1e-9);
 }
 
 fn solve(mu: f64, dh: f64) -> Option<f64> {
-    let p = RollingParams { friction: mu, ..RollingParams::default() };
-    RollingModel::new(p).ok()?.solve_reduction(dh).ok().map(|s| s.force_integrated)
+    let p = RollingParams {
+        friction: mu,
+        ..RollingParams::default()
+    };
+    RollingModel::new(p)
+        .ok()?
+        .solve_reduction(dh)
+        .ok()
+        .map(|s| s.force_integrated)
 }
 
 proptest! {
