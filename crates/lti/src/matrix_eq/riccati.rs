@@ -1,0 +1,748 @@
+//! Continuous and discrete algebraic Riccati equations.
+//!
+//! - CARE `0 = A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q`, or in G form `0 = Q + A^T X + X A - X G X`:
+//!   Laub's method. The Hamiltonian `H = [[F, -G], [-Qs, -F^T]]` (`F = A - B R^-1 S^T`, `G = B R^-1 B^T`,
+//!   `Qs = Q - S R^-1 S^T`) is symplectically balanced, brought to real Schur form, its stable eigenvalues are
+//!   reordered to the top, and `X = U21 U11^-1` from the leading Schur vectors.
+//! - DARE `0 = A^T X A - X - (A^T X B + S)(R + B^T X B)^-1 (B^T X A + S^T) + Q`: the extended symplectic pencil
+//!   of scipy/Van Dooren (which needs neither `A` nor `R` invertible) is compressed by an orthogonal basis of the
+//!   complement of `[B; -S; R]`, mapped by a Cayley transform `mu = (lambda - 1)/(lambda + 1)` (or its inverse,
+//!   whichever matrix is better conditioned) to a matrix whose left-half-plane invariant subspace is the deflating
+//!   subspace inside the unit circle, and that subspace is computed by the ordered Schur form.
+//! - Both are followed by Newton refinement (Kleinman for CARE, Hewer for DARE; each step a Lyapunov or Stein
+//!   solve by Bartels-Stewart) while the residual is above a few ulps and decreases.
+//!
+//! Each solve reports the relative residual `||Res||_F / (sum of the Frobenius norms of the terms)` and a
+//! condition estimate `(||Q|| + 2 ||A|| ||X|| + ||G|| ||X||^2) / (||X|| sep)` (continuous; the discrete analogue
+//! with `||A||^2`), where `sep` is the separation of the closed-loop Lyapunov (Stein) operator, estimated by a few
+//! steps of inverse iteration.
+
+use super::schur::{ordered_schur, real_schur};
+use super::sylvester::SchurFactor;
+use crate::error::{LtiError, Result};
+use crate::linalg::{self, Mat};
+use crate::C64;
+
+/// A solution of an algebraic Riccati equation with its quality figures.
+#[derive(Clone, Debug)]
+pub struct RiccatiSolution {
+    /// The stabilizing solution `X` (symmetric).
+    pub x: Mat,
+    /// The gain: `R^-1 (B^T X + S^T)` (CARE), `(R + B^T X B)^-1 (B^T X A + S^T)` (DARE); `G X` for the G form.
+    pub gain: Mat,
+    /// Eigenvalues of the closed loop `A - B K` (`A - G X` for the G form).
+    pub closed_loop_poles: Vec<C64>,
+    /// Relative residual `||Res||_F / (||Q||_F + ...)` (norms of all the terms of the equation).
+    pub residual: f64,
+    /// Absolute residual `||Res||_F`.
+    pub residual_abs: f64,
+    /// Condition estimate of the equation at `X` (relative perturbation amplification).
+    pub condition: f64,
+    /// Newton refinement steps taken.
+    pub refinement_steps: usize,
+}
+
+fn check_square(what: &str, a: &Mat, n: usize) -> Result<()> {
+    if a.nrows() != n || a.ncols() != n {
+        return Err(LtiError::dim(
+            what,
+            format!("{n}x{n}"),
+            format!("{}x{}", a.nrows(), a.ncols()),
+        ));
+    }
+    check_fin(what, a)
+}
+
+fn check_fin(what: &str, a: &Mat) -> Result<()> {
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            if !a[(i, j)].is_finite() {
+                return Err(LtiError::NonFinite {
+                    what: format!("{what}[{i}][{j}]"),
+                    value: a[(i, j)],
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Symmetrizes a matrix that must be symmetric to rounding; names it otherwise.
+fn sym_checked(what: &str, q: &Mat) -> Result<Mat> {
+    let n = q.nrows();
+    let scale = linalg::norm_max(q).max(f64::MIN_POSITIVE);
+    let mut worst = 0.0f64;
+    for j in 0..n {
+        for i in 0..j {
+            worst = worst.max((q[(i, j)] - q[(j, i)]).abs());
+        }
+    }
+    if worst > 1e-10 * scale {
+        return Err(LtiError::invalid(
+            what,
+            format!("must be symmetric: largest asymmetry |{what}ij - {what}ji| = {worst:.3e}"),
+        ));
+    }
+    Ok(linalg::symmetrize(q))
+}
+
+fn check_r_pd(r: &Mat) -> Result<Mat> {
+    let r = sym_checked("R", r)?;
+    let ev = linalg::sym_eigenvalues(&r)?;
+    let min = ev.first().copied().unwrap_or(1.0);
+    let max = ev.last().copied().unwrap_or(1.0).abs();
+    if min <= max * f64::EPSILON * r.nrows() as f64 || min <= 0.0 {
+        return Err(LtiError::invalid(
+            "R",
+            format!("must be positive definite: smallest eigenvalue {min:.6e} (largest {max:.6e})"),
+        ));
+    }
+    Ok(r)
+}
+
+fn fro(a: &Mat) -> f64 {
+    linalg::norm_fro(a)
+}
+
+/// Continuous-time Riccati residual in G form (symmetrized).
+fn care_residual(f: &Mat, g: &Mat, q: &Mat, x: &Mat) -> (Mat, f64) {
+    let ftx = linalg::transpose(f) * x;
+    let xgx = x * g * x;
+    let mut res = &ftx + linalg::transpose(&ftx) - &xgx + q;
+    res = linalg::symmetrize(&res);
+    let denom = fro(q) + 2.0 * fro(&ftx) + fro(&xgx);
+    let abs = fro(&res);
+    (res, if denom > 0.0 { abs / denom } else { abs })
+}
+
+/// Symplectic diagonal scaling `D = diag(d, 1/d)` of the Hamiltonian (powers of two, so exact), chosen to
+/// equilibrate `F`, `G` and `Q`: `F' = D^-1 F D`, `G' = D^-1 G D^-1`, `Q' = D Q D`, and the scaled solution is `X' = D X D`.
+fn symplectic_balance(f: &Mat, g: &Mat, q: &Mat) -> Vec<f64> {
+    let n = f.nrows();
+    let mut d = vec![1.0f64; n];
+    for _sweep in 0..20 {
+        let mut changed = false;
+        for i in 0..n {
+            // row/column norms of the Hamiltonian involving index i and n+i, under the current scaling
+            let mut c = 0.0; // column i of H scaled
+            let mut r = 0.0; // row i of H scaled
+            for k in 0..n {
+                if k != i {
+                    c += (f[(k, i)] * d[i] / d[k]).abs();
+                    r += (f[(i, k)] * d[k] / d[i]).abs();
+                }
+                c += (q[(k, i)] * d[k] * d[i]).abs();
+                r += (g[(i, k)] / (d[i] * d[k])).abs();
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut s = 1.0;
+            let (mut cc, mut rr) = (c, r);
+            // scaling d_i by s multiplies the f-parts of c by s and of r by 1/s, the q part by s, the g part by 1/s
+            while cc < rr / 4.0 {
+                cc *= 2.0;
+                rr /= 2.0;
+                s *= 2.0;
+            }
+            while cc > rr * 4.0 {
+                cc /= 2.0;
+                rr *= 2.0;
+                s /= 2.0;
+            }
+            if s != 1.0 {
+                d[i] *= s;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    d
+}
+
+/// Solves the CARE `0 = A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q` (`s = None` means `S = 0`).
+pub fn care(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<RiccatiSolution> {
+    let n = a.nrows();
+    check_square("A", a, n)?;
+    if b.nrows() != n {
+        return Err(LtiError::dim("B", format!("{n} rows"), format!("{} rows", b.nrows())));
+    }
+    check_fin("B", b)?;
+    let m = b.ncols();
+    check_square("Q", q, n)?;
+    check_square("R", r, m)?;
+    let q = sym_checked("Q", q)?;
+    let r = check_r_pd(r)?;
+    let s = match s {
+        Some(s) => {
+            if s.nrows() != n || s.ncols() != m {
+                return Err(LtiError::dim(
+                    "S",
+                    format!("{n}x{m}"),
+                    format!("{}x{}", s.nrows(), s.ncols()),
+                ));
+            }
+            check_fin("S", s)?;
+            s.clone()
+        }
+        None => Mat::zeros(n, m),
+    };
+    // R^-1 B^T and R^-1 S^T by Cholesky-free symmetric solves (R is positive definite)
+    let rinv_bt = linalg::solve(&r, &linalg::transpose(b))?;
+    let rinv_st = linalg::solve(&r, &linalg::transpose(&s))?;
+    let f = a - b * &rinv_st;
+    let g = linalg::symmetrize(&(b * &rinv_bt));
+    let qs = linalg::symmetrize(&(&q - &s * &rinv_st));
+    let (x, steps) = care_core(&f, &g, &qs, Some((a, b)))?;
+    let gain = &rinv_bt * &x + &rinv_st;
+    let acl = a - b * &gain;
+    // residual in the original form
+    let xb_s = &x * b + &s;
+    let atx = linalg::transpose(a) * &x;
+    let quad = &xb_s * &gain;
+    let res = linalg::symmetrize(&(&atx + linalg::transpose(&atx) - &quad + &q));
+    let abs = fro(&res);
+    let denom = fro(&q) + 2.0 * fro(&atx) + fro(&quad);
+    let condition = care_condition(&acl, &f, &g, &qs, &x);
+    Ok(RiccatiSolution {
+        closed_loop_poles: linalg::eigenvalues(&acl)?,
+        x,
+        gain,
+        residual: if denom > 0.0 { abs / denom } else { abs },
+        residual_abs: abs,
+        condition,
+        refinement_steps: steps,
+    })
+}
+
+/// Solves the CARE in G form `0 = Q + A^T X + X A - X G X` (`G` symmetric positive semidefinite). The gain
+/// field holds `G X`; the closed loop is `A - G X`.
+pub fn care_g(a: &Mat, g: &Mat, q: &Mat) -> Result<RiccatiSolution> {
+    let n = a.nrows();
+    check_square("A", a, n)?;
+    check_square("G", g, n)?;
+    check_square("Q", q, n)?;
+    let g = sym_checked("G", g)?;
+    let q = sym_checked("Q", q)?;
+    let (x, steps) = care_core(a, &g, &q, None)?;
+    let gain = &g * &x;
+    let acl = a - &gain;
+    let (res, rel) = care_residual(a, &g, &q, &x);
+    let condition = care_condition(&acl, a, &g, &q, &x);
+    Ok(RiccatiSolution {
+        closed_loop_poles: linalg::eigenvalues(&acl)?,
+        x,
+        gain,
+        residual: rel,
+        residual_abs: fro(&res),
+        condition,
+        refinement_steps: steps,
+    })
+}
+
+/// Refinement target: relative residual at which Newton stops.
+fn refine_tol(n: usize) -> f64 {
+    f64::EPSILON * (n as f64).max(4.0)
+}
+
+fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>) -> Result<(Mat, usize)> {
+    let n = f.nrows();
+    if n == 0 {
+        return Ok((Mat::zeros(0, 0), 0));
+    }
+    let d = symplectic_balance(f, g, q);
+    let fb = Mat::from_fn(n, n, |i, j| f[(i, j)] * d[j] / d[i]);
+    let gb = Mat::from_fn(n, n, |i, j| g[(i, j)] / (d[i] * d[j]));
+    let qb = Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
+    let h = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+        (true, true) => fb[(i, j)],
+        (true, false) => -gb[(i, j - n)],
+        (false, true) => -qb[(i - n, j)],
+        (false, false) => -fb[(j - n, i - n)],
+    });
+    let hn = fro(&h);
+    let (sch, k) = ordered_schur(&h, |l| l.re < 0.0)?;
+    let ev = sch.eigenvalues();
+    let (dist, closest) = ev
+        .iter()
+        .map(|l| (l.re.abs(), *l))
+        .fold(
+            (f64::INFINITY, C64::new(0.0, 0.0)),
+            |acc, v| if v.0 < acc.0 { v } else { acc },
+        );
+    let axis_tol = 1e2 * f64::EPSILON * hn.max(1.0) * (n as f64).sqrt();
+    if k != n {
+        return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
+    }
+    let u11 = linalg::sub(&sch.z, 0, n, 0, n);
+    let u21 = linalg::sub(&sch.z, n, 2 * n, 0, n);
+    let rc = linalg::rcond(&u11)?;
+    if rc < f64::EPSILON * 10.0 {
+        return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
+    }
+    let xb = linalg::solve_right(&u11, &u21)?;
+    // undo the balancing: Xb = D X D
+    let mut x = Mat::from_fn(n, n, |i, j| xb[(i, j)] / (d[i] * d[j]));
+    x = linalg::symmetrize(&x);
+    // Kleinman/Newton refinement
+    let (mut res, mut rel) = care_residual(f, g, q, &x);
+    let mut steps = 0;
+    let tol = refine_tol(n);
+    while rel > tol && steps < 10 {
+        let acl = f - g * &x;
+        let fac = SchurFactor::new(&linalg::transpose(&acl))?;
+        let (delta, _) = fac.lyap(&linalg::scale(&res, -1.0));
+        let xn = linalg::symmetrize(&(&x + &delta));
+        let (rn, reln) = care_residual(f, g, q, &xn);
+        if !(reln < rel) {
+            break;
+        }
+        steps += 1;
+        let improved = reln < 0.5 * rel;
+        x = xn;
+        res = rn;
+        rel = reln;
+        if !improved {
+            break;
+        }
+    }
+    // final check: the closed loop must be stable
+    let acl = f - g * &x;
+    let cl = linalg::eigenvalues(&acl)?;
+    let worst = cl.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    if worst >= 0.0 || dist <= axis_tol && worst > -axis_tol {
+        return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
+    }
+    Ok((x, steps))
+}
+
+/// Smallest singular value of a complex matrix.
+fn sigma_min_c(m: &faer::Mat<C64>) -> f64 {
+    m.singular_values().ok().and_then(|s| s.last().copied()).unwrap_or(0.0)
+}
+
+/// PBH test: smallest singular value of `[A - lambda I, B]` (`rows = false`) or `[A - lambda I; C]` (`rows`).
+fn pbh(a: &Mat, bc: &Mat, lambda: C64, rows: bool) -> f64 {
+    let n = a.nrows();
+    let k = if rows { bc.nrows() } else { bc.ncols() };
+    let m = if rows {
+        faer::Mat::<C64>::from_fn(n + k, n, |i, j| {
+            if i < n {
+                C64::new(a[(i, j)], 0.0) - if i == j { lambda } else { C64::new(0.0, 0.0) }
+            } else {
+                C64::new(bc[(i - n, j)], 0.0)
+            }
+        })
+    } else {
+        faer::Mat::<C64>::from_fn(n, n + k, |i, j| {
+            if j < n {
+                C64::new(a[(i, j)], 0.0) - if i == j { lambda } else { C64::new(0.0, 0.0) }
+            } else {
+                C64::new(bc[(i, j - n)], 0.0)
+            }
+        })
+    };
+    sigma_min_c(&m)
+}
+
+fn fmt_c(l: C64) -> String {
+    if l.im == 0.0 {
+        format!("{:.6e}", l.re)
+    } else {
+        format!("{:.6e}{:+.6e}i", l.re, l.im)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn diagnose_care(
+    f: &Mat,
+    g: &Mat,
+    q: &Mat,
+    ab: Option<(&Mat, &Mat)>,
+    dist: f64,
+    closest: C64,
+    k: usize,
+    n: usize,
+) -> LtiError {
+    let scale = fro(f).max(fro(g)).max(fro(q)).max(1.0);
+    let tol = 1e-8 * scale;
+    let Ok(ev) = linalg::eigenvalues(f) else {
+        return LtiError::NoSolution {
+            reason: "eigenvalues of A failed".into(),
+        };
+    };
+    let bmat = match ab {
+        Some((_, b)) => b.clone(),
+        None => g.clone(),
+    };
+    // stabilizability: uncontrollable modes with Re >= 0
+    for &l in &ev {
+        if l.re >= -tol {
+            let s = pbh(f, &bmat, l, false);
+            if s <= tol {
+                return LtiError::NoSolution {
+                    reason: format!(
+                        "(A, B) is not stabilizable: mode {} is uncontrollable (PBH sigma_min = {s:.3e})",
+                        fmt_c(l)
+                    ),
+                };
+            }
+        }
+    }
+    // detectability on the imaginary axis
+    for &l in &ev {
+        if l.re.abs() <= tol {
+            let s = pbh(f, q, l, true);
+            if s <= tol {
+                return LtiError::NoSolution {
+                    reason: format!(
+                        "(Q, A) is not detectable: imaginary-axis mode {} is unobservable (PBH sigma_min = {s:.3e})",
+                        fmt_c(l)
+                    ),
+                };
+            }
+        }
+    }
+    LtiError::NoSolution {
+        reason: format!(
+            "the Hamiltonian matrix has eigenvalues on (or numerically at) the imaginary axis: {k} of {} eigenvalues \
+             in the open left half plane (need {n}); smallest distance |Re lambda| = {dist:.3e} at lambda = {}",
+            2 * n,
+            fmt_c(closest)
+        ),
+    }
+}
+
+/// Estimates `1 / ||Omega^-1||_F` for `Omega(Y) = Acl^T Y + Y Acl` by inverse iteration on symmetric matrices.
+fn sep_estimate(fac: &SchurFactor, n: usize, discrete: bool) -> f64 {
+    let mut y = Mat::from_fn(n, n, |i, j| 1.0 / (i + j + 1) as f64 + if i == j { 1.0 } else { 0.0 });
+    let mut nrm = fro(&y);
+    y = linalg::scale(&y, 1.0 / nrm);
+    let mut est = 0.0f64;
+    for _ in 0..3 {
+        let (z, _) = if discrete { fac.stein(&y) } else { fac.lyap(&y) };
+        let z = linalg::symmetrize(&z);
+        nrm = fro(&z);
+        if !nrm.is_finite() || nrm == 0.0 {
+            return 0.0;
+        }
+        est = est.max(nrm);
+        y = linalg::scale(&z, 1.0 / nrm);
+    }
+    1.0 / est
+}
+
+fn care_condition(acl: &Mat, f: &Mat, g: &Mat, q: &Mat, x: &Mat) -> f64 {
+    let n = acl.nrows();
+    if n == 0 {
+        return 1.0;
+    }
+    let Ok(fac) = SchurFactor::new(&linalg::transpose(acl)) else {
+        return f64::INFINITY;
+    };
+    let sep = sep_estimate(&fac, n, false);
+    let xn = fro(x).max(f64::MIN_POSITIVE);
+    (fro(q) + 2.0 * fro(f) * xn + fro(g) * xn * xn) / (xn * sep)
+}
+
+/// Solves the DARE `0 = A^T X A - X - (A^T X B + S)(R + B^T X B)^-1 (B^T X A + S^T) + Q` (`s = None`: `S = 0`).
+/// `R` may be singular as long as `R + B^T X B` is not.
+pub fn dare(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<RiccatiSolution> {
+    let n = a.nrows();
+    check_square("A", a, n)?;
+    if b.nrows() != n {
+        return Err(LtiError::dim("B", format!("{n} rows"), format!("{} rows", b.nrows())));
+    }
+    check_fin("B", b)?;
+    let m = b.ncols();
+    check_square("Q", q, n)?;
+    check_square("R", r, m)?;
+    let q = sym_checked("Q", q)?;
+    let r = sym_checked("R", r)?;
+    let rev = linalg::sym_eigenvalues(&r)?;
+    if let Some(&min) = rev.first() {
+        let max = rev.last().copied().unwrap_or(0.0).abs().max(fro(b).powi(2)).max(1.0);
+        if min < -1e3 * f64::EPSILON * max {
+            return Err(LtiError::invalid(
+                "R",
+                format!("must be positive semidefinite: smallest eigenvalue {min:.6e}"),
+            ));
+        }
+    }
+    let s = match s {
+        Some(s) => {
+            if s.nrows() != n || s.ncols() != m {
+                return Err(LtiError::dim(
+                    "S",
+                    format!("{n}x{m}"),
+                    format!("{}x{}", s.nrows(), s.ncols()),
+                ));
+            }
+            check_fin("S", s)?;
+            s.clone()
+        }
+        None => Mat::zeros(n, m),
+    };
+    if n == 0 {
+        return Ok(RiccatiSolution {
+            x: Mat::zeros(0, 0),
+            gain: Mat::zeros(m, 0),
+            closed_loop_poles: vec![],
+            residual: 0.0,
+            residual_abs: 0.0,
+            condition: 1.0,
+            refinement_steps: 0,
+        });
+    }
+    let x0 = dare_pencil(a, b, &q, &r, &s)?;
+    let (x, steps) = dare_refine(a, b, &q, &r, &s, x0)?;
+    let (res, rel, gain) = dare_residual(a, b, &q, &r, &s, &x)?;
+    let acl = a - b * &gain;
+    let cl = linalg::eigenvalues(&acl)?;
+    let worst = cl.iter().map(|l| l.norm()).fold(0.0, f64::max);
+    if worst >= 1.0 {
+        return Err(diagnose_dare(
+            a,
+            b,
+            &q,
+            f64::NAN,
+            C64::new(f64::NAN, 0.0),
+            n,
+            n,
+            Some(worst),
+        ));
+    }
+    let condition = dare_condition(&acl, a, b, &q, &r, &x);
+    Ok(RiccatiSolution {
+        x,
+        gain,
+        closed_loop_poles: cl,
+        residual: rel,
+        residual_abs: fro(&res),
+        condition,
+        refinement_steps: steps,
+    })
+}
+
+/// Residual, relative residual and gain of the DARE at `x`.
+fn dare_residual(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat, x: &Mat) -> Result<(Mat, f64, Mat)> {
+    let xb = x * b;
+    let w = linalg::symmetrize(&(r + linalg::transpose(b) * &xb));
+    let atxb_s = linalg::transpose(a) * &xb + s;
+    let gain = linalg::solve(&w, &linalg::transpose(&atxb_s)).map_err(|_| LtiError::NoSolution {
+        reason: "R + B^T X B is singular at the computed X".into(),
+    })?;
+    let atxa = linalg::transpose(a) * x * a;
+    let quad = &atxb_s * &gain;
+    let res = linalg::symmetrize(&(&atxa - x - &quad + q));
+    let abs = fro(&res);
+    let denom = fro(q) + fro(&atxa) + fro(x) + fro(&quad);
+    Ok((res, if denom > 0.0 { abs / denom } else { abs }, gain))
+}
+
+fn dare_pencil(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat) -> Result<Mat> {
+    let n = a.nrows();
+    let m = b.ncols();
+    let nn = 2 * n + m;
+    // extended pencil  Hx - lambda Jx
+    let mut hx = Mat::zeros(nn, nn);
+    let mut jx = Mat::zeros(nn, nn);
+    for i in 0..n {
+        for j in 0..n {
+            hx[(i, j)] = a[(i, j)];
+            hx[(n + i, j)] = -q[(i, j)];
+            jx[(n + i, n + j)] = a[(j, i)];
+        }
+        hx[(n + i, n + i)] = 1.0;
+        jx[(i, i)] = 1.0;
+        for k in 0..m {
+            hx[(i, 2 * n + k)] = b[(i, k)];
+            hx[(n + i, 2 * n + k)] = -s[(i, k)];
+            hx[(2 * n + k, i)] = s[(i, k)];
+            jx[(2 * n + k, n + i)] = -b[(i, k)];
+        }
+    }
+    for k in 0..m {
+        for l in 0..m {
+            hx[(2 * n + k, 2 * n + l)] = r[(k, l)];
+        }
+    }
+    // orthogonal complement of the last m columns
+    let last = linalg::sub(&hx, 0, nn, 2 * n, nn);
+    let (u, sv, _) = linalg::svd_full(&last)?;
+    let smax = sv.first().copied().unwrap_or(0.0);
+    if m > 0 && sv.last().copied().unwrap_or(0.0) <= smax * f64::EPSILON * nn as f64 {
+        return Err(LtiError::invalid(
+            "B, S, R",
+            "[B; -S; R] must have full column rank (the DARE pencil is singular)",
+        ));
+    }
+    let nperp = linalg::sub(&u, 0, nn, m, nn);
+    let ntr = linalg::transpose(&nperp);
+    let mm = &ntr * linalg::sub(&hx, 0, nn, 0, 2 * n);
+    let ll = &ntr * linalg::sub(&jx, 0, nn, 0, 2 * n);
+    let plus = &mm + &ll;
+    let minus = &mm - &ll;
+    let rp = linalg::rcond(&plus)?;
+    let rm = linalg::rcond(&minus)?;
+    // mu = (lambda - 1)/(lambda + 1): Hc = (M + L)^-1 (M - L); or mu' = (lambda + 1)/(lambda - 1): (M - L)^-1 (M + L)
+    let (hc, forward) = if rp >= rm {
+        (linalg::solve(&plus, &minus), true)
+    } else {
+        (linalg::solve(&minus, &plus), false)
+    };
+    let hc = hc.map_err(|_| LtiError::NoSolution {
+        reason: format!(
+            "the symplectic pencil has eigenvalues at both -1 and +1 (reciprocal conditions {rp:.3e}, {rm:.3e})"
+        ),
+    })?;
+    let (sch, k) = ordered_schur(&hc, |l| l.re < 0.0)?;
+    let ev = sch.eigenvalues();
+    // distance of lambda from the unit circle
+    let to_lambda = |mu: C64| -> C64 {
+        let one = C64::new(1.0, 0.0);
+        if forward {
+            (one + mu) / (one - mu)
+        } else {
+            (mu + one) / (mu - one)
+        }
+    };
+    let (dist, closest) = ev
+        .iter()
+        .map(|&mu| {
+            let l = to_lambda(mu);
+            ((l.norm() - 1.0).abs(), l)
+        })
+        .fold((f64::INFINITY, C64::new(0.0, 0.0)), |acc, v| {
+            if v.0 < acc.0 || acc.0.is_nan() {
+                v
+            } else {
+                acc
+            }
+        });
+    if k != n {
+        return Err(diagnose_dare(a, b, q, dist, closest, k, n, None));
+    }
+    let u11 = linalg::sub(&sch.z, 0, n, 0, n);
+    let u21 = linalg::sub(&sch.z, n, 2 * n, 0, n);
+    let rc = linalg::rcond(&u11)?;
+    if rc < f64::EPSILON * 10.0 {
+        return Err(diagnose_dare(a, b, q, dist, closest, k, n, None));
+    }
+    let x = linalg::solve_right(&u11, &u21)?;
+    Ok(linalg::symmetrize(&x))
+}
+
+fn dare_refine(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat, x0: Mat) -> Result<(Mat, usize)> {
+    let n = a.nrows();
+    let mut x = x0;
+    let (mut res, mut rel, mut gain) = dare_residual(a, b, q, r, s, &x)?;
+    let tol = refine_tol(n);
+    let mut steps = 0;
+    while rel > tol && steps < 10 {
+        let acl = a - b * &gain;
+        let fac = SchurFactor::new(&linalg::transpose(&acl))?;
+        let (delta, _) = fac.stein(&linalg::scale(&res, -1.0));
+        let xn = linalg::symmetrize(&(&x + &delta));
+        let Ok((rn, reln, gn)) = dare_residual(a, b, q, r, s, &xn) else {
+            break;
+        };
+        if !(reln < rel) {
+            break;
+        }
+        steps += 1;
+        let improved = reln < 0.5 * rel;
+        x = xn;
+        res = rn;
+        rel = reln;
+        gain = gn;
+        if !improved {
+            break;
+        }
+    }
+    let _ = res;
+    Ok((x, steps))
+}
+
+fn dare_condition(acl: &Mat, a: &Mat, b: &Mat, q: &Mat, r: &Mat, x: &Mat) -> f64 {
+    let n = acl.nrows();
+    let Ok(fac) = SchurFactor::new(&linalg::transpose(acl)) else {
+        return f64::INFINITY;
+    };
+    let sep = sep_estimate(&fac, n, true);
+    let xn = fro(x).max(f64::MIN_POSITIVE);
+    // G = B (R + B^T X B)^-1 B^T as the quadratic coefficient
+    let w = r + linalg::transpose(b) * x * b;
+    let g = linalg::solve(&w, &linalg::transpose(b))
+        .map(|v| b * v)
+        .unwrap_or_else(|_| Mat::zeros(n, n));
+    let an = fro(a);
+    (fro(q) + an * an * xn + fro(&g) * an * an * xn * xn) / (xn * sep)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn diagnose_dare(
+    a: &Mat,
+    b: &Mat,
+    q: &Mat,
+    dist: f64,
+    closest: C64,
+    k: usize,
+    n: usize,
+    unstable: Option<f64>,
+) -> LtiError {
+    let scale = fro(a).max(fro(b)).max(fro(q)).max(1.0);
+    let tol = 1e-8 * scale;
+    let Ok(ev) = linalg::eigenvalues(a) else {
+        return LtiError::NoSolution {
+            reason: "eigenvalues of A failed".into(),
+        };
+    };
+    for &l in &ev {
+        if l.norm() >= 1.0 - tol {
+            let s = pbh(a, b, l, false);
+            if s <= tol {
+                return LtiError::NoSolution {
+                    reason: format!(
+                        "(A, B) is not stabilizable: mode {} (|lambda| = {:.6}) is uncontrollable (PBH sigma_min = {s:.3e})",
+                        fmt_c(l),
+                        l.norm()
+                    ),
+                };
+            }
+        }
+    }
+    for &l in &ev {
+        if (l.norm() - 1.0).abs() <= tol {
+            let s = pbh(a, q, l, true);
+            if s <= tol {
+                return LtiError::NoSolution {
+                    reason: format!(
+                        "(Q, A) is not detectable: unit-circle mode {} is unobservable (PBH sigma_min = {s:.3e})",
+                        fmt_c(l)
+                    ),
+                };
+            }
+        }
+    }
+    if let Some(w) = unstable {
+        return LtiError::NoSolution {
+            reason: format!("the computed closed loop is not stable (largest |pole| = {w:.6}): the symplectic pencil has eigenvalues on or near the unit circle"),
+        };
+    }
+    LtiError::NoSolution {
+        reason: format!(
+            "the symplectic pencil has eigenvalues on (or numerically at) the unit circle: {k} of {} finite-or-infinite \
+             eigenvalues inside (need {n}); smallest distance ||lambda| - 1| = {dist:.3e} at lambda = {}",
+            2 * n,
+            fmt_c(closest)
+        ),
+    }
+}
+
+/// Real Schur form used by the closed-form checks in tests (re-exported for convenience).
+pub fn schur(a: &Mat) -> Result<super::schur::RealSchur> {
+    real_schur(a)
+}
