@@ -62,6 +62,13 @@ impl Domain {
             _ => Err(LtiError::Incompatible(format!("domains differ: {self:?} vs {other:?}"))),
         }
     }
+    /// Whether a pole is stable with a margin: `Re p < -tol` (continuous) or `|p| < 1 - tol` (discrete).
+    pub fn is_stable_pole_tol(&self, p: crate::C64, tol: f64) -> bool {
+        match self {
+            Domain::Continuous => p.re < -tol,
+            Domain::Discrete { .. } => p.norm() < 1.0 - tol,
+        }
+    }
     /// Whether a pole `p` is stable in this domain (Re p < 0, or |p| < 1).
     pub fn is_stable_pole(&self, p: crate::C64) -> bool {
         match self {

@@ -230,8 +230,9 @@ pub fn generalized_eigenvalues(a: &Mat, b: &Mat) -> Result<Vec<(C64, C64)>> {
     if a.nrows() == 0 {
         return Ok(vec![]);
     }
-    let g = a
-        .generalized_eigen(b)
+    // faer's QZ has been seen to panic on a workspace-size assertion for some pencils; report it as an error.
+    let g = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| a.generalized_eigen(b)))
+        .map_err(|_| LtiError::LinAlg("generalized eigen: the QZ backend panicked".into()))?
         .map_err(|e| LtiError::LinAlg(format!("generalized eigen: {e:?}")))?;
     let sa = g.S_a();
     let sb = g.S_b();

@@ -191,9 +191,18 @@ impl Ss {
         Ok(p)
     }
 
-    /// Whether every pole is strictly stable in the model's domain.
+    /// Whether every pole is stable in the model's domain with the margin [`Ss::stability_tolerance`]:
+    /// `Re p < -tol` (continuous) or `|p| < 1 - tol` (discrete). A pole within rounding of the stability
+    /// boundary (the actuator's rigid-body pole, computed as `-1.6e-13` from a matrix with entries up to
+    /// `7e7`) is therefore not counted as stable.
     pub fn is_stable(&self) -> Result<bool> {
-        Ok(self.poles()?.iter().all(|&p| self.domain.is_stable_pole(p)))
+        let tol = self.stability_tolerance();
+        Ok(self.poles()?.iter().all(|&p| self.domain.is_stable_pole_tol(p, tol)))
+    }
+
+    /// The rounding level of the computed poles used by [`Ss::is_stable`]: `1e3 eps max(1, ||A||_F)`.
+    pub fn stability_tolerance(&self) -> f64 {
+        1e3 * f64::EPSILON * linalg::norm_fro(&self.a).max(1.0)
     }
 
     /// The channel from input `j` to output `i` as a SISO state-space model (same states).

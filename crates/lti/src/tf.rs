@@ -171,9 +171,12 @@ impl Tf {
         }
     }
 
-    /// Whether every pole is strictly stable in the model's domain.
+    /// Whether every pole is stable in the model's domain, with a margin of the rounding level of the roots,
+    /// `1e3 eps max(1, max |p|)`: `Re p < -tol` (continuous) or `|p| < 1 - tol` (discrete).
     pub fn is_stable(&self) -> Result<bool> {
-        Ok(self.poles()?.iter().all(|&p| self.domain.is_stable_pole(p)))
+        let p = self.poles()?;
+        let tol = 1e3 * f64::EPSILON * p.iter().map(|z| z.norm()).fold(1.0, f64::max);
+        Ok(p.iter().all(|&z| self.domain.is_stable_pole_tol(z, tol)))
     }
 
     /// Negation `-G`.

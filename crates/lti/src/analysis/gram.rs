@@ -37,16 +37,20 @@ pub enum GramKind {
 }
 
 fn require_stable(sys: &Ss, what: &str) -> Result<()> {
+    if sys.is_stable()? {
+        return Ok(());
+    }
+    let tol = sys.stability_tolerance();
     let bad: Vec<_> = sys
         .poles()?
         .into_iter()
-        .filter(|p| !sys.domain().is_stable_pole(*p))
+        .filter(|p| !sys.domain().is_stable_pole_tol(*p, tol))
         .collect();
     if let Some(p) = bad.first() {
         return Err(LtiError::invalid(
             "sys",
             format!(
-                "{what} needs a stable model; it has {} pole(s) outside the stability region, e.g. {p}",
+                "{what} needs a stable model; it has {} pole(s) outside the stability region (margin {tol:.1e}), e.g. {p}",
                 bad.len()
             ),
         ));

@@ -131,7 +131,7 @@ pub fn hinfnorm(sys: &Ss, tol: Option<f64>) -> Result<HinfNorm> {
         let peak = sys
             .poles()?
             .iter()
-            .filter(|p| !sys.domain().is_stable_pole(**p))
+            .filter(|p| !sys.domain().is_stable_pole_tol(**p, sys.stability_tolerance()))
             .map(|p| match sys.domain() {
                 Domain::Continuous => p.im.abs(),
                 Domain::Discrete { ts } => p.arg().abs() / ts,

@@ -14,7 +14,9 @@
 //!
 //! 1. `REDUCE(A, B, C, D)`: compress the rows of `D` (SVD `D = U S V^T`, apply `U^T` to `[C D]`) into a full
 //!    row rank part `D_1` (rank `sigma`) and zero rows with `C_2`; compress the columns of `C_2` (SVD, rank
-//!    `rho`) to `[0, C_22]`; the last `rho` states become inputs of a smaller system of order `nu = n - rho`.
+//!    `rho`) to `[0, C_22]`. Since `C_22` has full column rank, the columns of the last `rho` states can be
+//!    removed together with `rho` rows (unimodular row operations), and the state equations of those states
+//!    become outputs: the new system is `(A_11, B_1, [A_21; C_1], [B_2; D_1])` of order `nu = n - rho`.
 //!    Repeat until `D` has full row rank. The zeros are unchanged at each step.
 //! 2. Apply `REDUCE` to the dual system `(A^T, C^T, B^T, D^T)` so that `D` is also of full column rank.
 //! 3. Compress the columns of `[C, D]` to `[0, D_f]` by an orthogonal `W`; then
@@ -98,9 +100,9 @@ fn reduce(mut s: Sys, tol: f64) -> Result<Option<Sys>> {
         let cols = n + m;
         s = Sys {
             a: linalg::sub(&mm, 0, nu, 0, nu),
-            b: linalg::sub(&mm, 0, nu, nu, cols),
+            b: linalg::sub(&mm, 0, nu, n, cols),
             c: linalg::sub(&mm, nu, rows, 0, nu),
-            d: linalg::sub(&mm, nu, rows, nu, cols),
+            d: linalg::sub(&mm, nu, rows, n, cols),
         };
     }
 }
@@ -158,6 +160,16 @@ pub fn zeros(sys: &Ss) -> Result<Vec<C64>> {
     let af = linalg::sub(&(&ab * &w), 0, nf, 0, nf);
     let bf = linalg::sub(&(&i0 * &w), 0, nf, 0, nf);
     let scale = linalg::norm_fro(&af).max(f64::MIN_POSITIVE);
+    // After the reductions B_f is invertible for a regular pencil without infinite zeros left; then the
+    // standard eigenproblem of B_f^-1 A_f is as accurate and cheaper. Otherwise QZ.
+    if let Ok((bi, rc)) = linalg::inverse_with_rcond(&bf) {
+        if rc > 1e-8 {
+            let mut e = linalg::eigenvalues(&(&bi * &af))?;
+            crate::poly::pair_conjugates(&mut e);
+            sort_zeros(&mut e);
+            return Ok(e);
+        }
+    }
     let pairs = linalg::generalized_eigenvalues(&af, &bf)?;
     let mut out: Vec<C64> = pairs
         .into_iter()
@@ -172,10 +184,10 @@ pub fn zeros(sys: &Ss) -> Result<Vec<C64>> {
         .filter(|z| z.re.is_finite() && z.im.is_finite())
         .collect();
     crate::poly::pair_conjugates(&mut out);
-    out.sort_by(|a, b| {
-        a.re.partial_cmp(&b.re)
-            .unwrap_or(std::cmp::Ordering::Equal)
-            .then(a.im.total_cmp(&b.im))
-    });
+    sort_zeros(&mut out);
     Ok(out)
+}
+
+fn sort_zeros(z: &mut [C64]) {
+    z.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
 }
