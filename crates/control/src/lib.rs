@@ -4,8 +4,19 @@
 //! closed-loop simulator that runs any [`Controller`] on any [`cefas_lti::Plant`].
 
 pub mod controller;
+pub mod error;
 pub mod kalman;
 pub mod lqg;
 pub mod lqr;
+pub mod metrics;
+pub mod pid;
+pub mod pidtune;
+pub mod reference;
+pub mod sim;
 
 pub use controller::Controller;
+pub use error::{ControlError, Result};
+pub use pid::{AntiWindup, Discretization, DiscretePid, DiscretePidParams, PidGains};
+pub use pidtune::{pidtune, PidType, TuneOptions, TuneResult};
+pub use reference::Reference;
+pub use sim::{simulate, SimOptions, SimResult};

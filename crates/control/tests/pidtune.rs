@@ -1,0 +1,162 @@
+//! Automatic tuning: MATLAB's documented example, loop analysis against python-control, the thesis plants,
+//! MIGO against a scipy optimum, SIMC against hand-computed rules.
+
+use cefas_control::pidtune::{analyze_loop, find_stabilizing, half_rule, migo, simc, MigoOptions};
+use cefas_control::sim::closed_loop_step_info;
+use cefas_control::{pidtune, ControlError, PidGains, PidType, TuneOptions};
+use cefas_lti::Tf;
+use serde_json::Value;
+
+fn fixture() -> Value {
+    serde_json::from_str(include_str!("data/pid.json")).unwrap()
+}
+
+fn vecf(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+fn plant(name: &str) -> Tf {
+    let f = fixture();
+    let p = &f["plants"][name];
+    Tf::new(&vecf(&p["num"]), &vecf(&p["den"])).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// MATLAB documentation, `pidtune` example "PI controller": `sys = zpk([],[-1 -1 -1],1); [C,info] =
+/// pidtune(sys,'PI')` gives Kp = 1.14, Ki = 0.454, CrossoverFrequency = 0.5205, PhaseMargin = 60.
+#[test]
+fn matlab_documented_pi_example_within_2_percent() {
+    let r = pidtune(&plant("matlab_example"), PidType::PI, &TuneOptions::default()).unwrap();
+    assert!(rel(r.gains.kp, 1.14) < 0.02, "kp {}", r.gains.kp);
+    assert!(rel(r.gains.ki, 0.454) < 0.02, "ki {}", r.gains.ki);
+    assert!(rel(r.report.crossover, 0.5205) < 0.02, "wc {}", r.report.crossover);
+    assert!(rel(r.report.phase_margin, 60.0) < 0.02, "pm {}", r.report.phase_margin);
+    assert!(r.report.stable);
+}
+
+#[test]
+fn loop_analysis_matches_python_control() {
+    let f = fixture();
+    for case in f["loops"].as_array().unwrap() {
+        let name = case["plant"].as_str().unwrap();
+        let g = vecf(&case["gains"]);
+        let gains = PidGains::new(g[0], g[1], g[2], g[3]).unwrap();
+        let rep = analyze_loop(&plant(name), &gains).unwrap();
+        assert_eq!(rep.stable, case["stable"].as_bool().unwrap(), "{name}");
+        let pm = case["pm"].as_f64().unwrap();
+        assert!((rep.phase_margin - pm).abs() < 0.05, "{name}: pm {} vs {pm}", rep.phase_margin);
+        assert!(rel(rep.crossover, case["wcp"].as_f64().unwrap()) < 1e-4, "{name}: wc {}", rep.crossover);
+        match case["gm"].as_f64() {
+            Some(gm) if gm.is_finite() => assert!(rel(rep.gain_margin, gm) < 1e-3, "{name}: gm {} vs {gm}", rep.gain_margin),
+            _ => assert!(rep.gain_margin.is_infinite(), "{name}: gm {}", rep.gain_margin),
+        }
+        let ms = case["ms"].as_f64().unwrap();
+        assert!(rel(rep.ms, ms) < 1e-3, "{name}: ms {} vs {ms}", rep.ms);
+    }
+}
+
+fn thesis_settling(name: &str) -> f64 {
+    fixture()["table52"][name]["step_info"]["SettlingTime"].as_f64().unwrap()
+}
+
+#[test]
+fn tuned_thesis_plants_are_stable_with_60_degrees_and_settle_faster() {
+    for name in ["tf71", "tf21_sys"] {
+        let p = plant(name);
+        for kind in [PidType::PI, PidType::PIDF] {
+            let r = pidtune(&p, kind, &TuneOptions::default()).unwrap();
+            assert!(r.report.stable, "{name} {kind:?}");
+            assert!(r.report.phase_margin >= 59.5, "{name} {kind:?}: pm {}", r.report.phase_margin);
+            let si = closed_loop_step_info(&p, &r.gains, 20001).unwrap().expect("stable");
+            let ts = thesis_settling(name);
+            assert!(si.settling_time < ts, "{name} {kind:?}: settles {} vs thesis {ts}", si.settling_time);
+        }
+    }
+}
+
+#[test]
+fn tf051_pi_is_stabilized_or_explained() {
+    let p = plant("tf051");
+    match pidtune(&p, PidType::PI, &TuneOptions::default()) {
+        Ok(r) => {
+            assert!(r.report.stable);
+            assert!(r.report.phase_margin >= 59.5);
+        }
+        Err(ControlError::NoStabilizingController { open_loop_rhp_poles, reason, .. }) => {
+            // tf051 as printed has a pole pair at +6.5e-6 +- 0.0754j
+            assert_eq!(open_loop_rhp_poles, 2, "{reason}");
+            assert!(reason.contains("unstable poles"), "{reason}");
+        }
+        Err(e) => panic!("unexpected error {e}"),
+    }
+    // a stabilizing PI exists when the margins are not required (tiny gains leave the resonance alone)
+    let (g, rep) = find_stabilizing(&p, PidType::PI, (-13.0, -8.0), 11).unwrap();
+    assert!(rep.stable && rep.encirclements == 2, "{g:?} {rep:?}");
+    // and the thesis' PI is not one of them
+    let thesis = PidGains::new(-8.8e-9, -1.9e-10, 0.0, 0.0).unwrap();
+    let rep = analyze_loop(&p, &thesis).unwrap();
+    assert!(!rep.stable);
+}
+
+#[test]
+fn negative_nonminimum_phase_and_integrating_plants() {
+    for (name, kind) in [
+        ("negative", PidType::PI),
+        ("negative", PidType::PIDF),
+        ("nmp", PidType::PI),
+        ("integrating", PidType::PI),
+        ("integrating", PidType::PID),
+        ("second_order", PidType::PD),
+        ("second_order", PidType::P),
+        ("second_order", PidType::I),
+    ] {
+        let r = pidtune(&plant(name), kind, &TuneOptions::default()).unwrap_or_else(|e| panic!("{name} {kind:?}: {e}"));
+        assert!(r.report.stable, "{name} {kind:?}");
+        assert!(r.report.phase_margin >= 59.5, "{name} {kind:?}: {}", r.report.phase_margin);
+        if name == "negative" {
+            assert!(r.gains.kp < 0.0 && r.gains.ki < 0.0, "{:?}", r.gains);
+        }
+    }
+}
+
+#[test]
+fn fixed_crossover_is_honoured() {
+    let o = TuneOptions { crossover: Some(0.3), ..Default::default() };
+    let r = pidtune(&plant("matlab_example"), PidType::PI, &o).unwrap();
+    assert!(rel(r.report.crossover, 0.3) < 1e-6);
+    assert!((r.report.phase_margin - 60.0).abs() < 1e-6);
+    let bad = TuneOptions { phase_margin: 95.0, ..Default::default() };
+    assert!(pidtune(&plant("matlab_example"), PidType::PI, &bad).is_err());
+}
+
+#[test]
+fn migo_matches_the_constrained_optimum() {
+    let f = fixture();
+    let m = &f["migo"];
+    let r = migo(&plant("matlab_example"), PidType::PI, &MigoOptions::default()).unwrap();
+    assert!(r.report.ms <= 1.4 + 1e-6, "ms {}", r.report.ms);
+    assert!(rel(r.gains.ki, m["ki"].as_f64().unwrap()) < 0.02, "ki {} vs {}", r.gains.ki, m["ki"]);
+    assert!(rel(r.gains.kp, m["kp"].as_f64().unwrap()) < 0.05, "kp {} vs {}", r.gains.kp, m["kp"]);
+    let pid = migo(&plant("matlab_example"), PidType::PIDF, &MigoOptions::default()).unwrap();
+    assert!(pid.report.ms <= 1.4 + 1e-6 && pid.report.stable);
+    assert!(pid.gains.ki > r.gains.ki, "derivative action allows more integral gain");
+}
+
+#[test]
+fn simc_from_the_half_rule() {
+    let f = fixture();
+    let s = &f["simc"];
+    let p = Tf::new(&vecf(&s["plant"]["num"]), &vecf(&s["plant"]["den"])).unwrap();
+    let m = half_rule(&p, false).unwrap();
+    assert!(rel(m.tau1, s["tau1"].as_f64().unwrap()) < 1e-9);
+    assert!(rel(m.theta, s["theta"].as_f64().unwrap()) < 1e-9);
+    let g = simc(&m, None, false).unwrap();
+    assert!(rel(g.kp, s["kp"].as_f64().unwrap()) < 1e-9);
+    assert!(rel(g.ki, s["ki"].as_f64().unwrap()) < 1e-9);
+    assert!(analyze_loop(&p, &g).unwrap().stable);
+    // oscillatory plants are outside the half rule
+    assert!(half_rule(&plant("tf71"), false).is_err());
+}
