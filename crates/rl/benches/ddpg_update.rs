@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn tf21() -> SsPlant {
-    SsPlant::new(tf2ss(&Tf::new(vec![7.5e6, 4.6e6], vec![1.0, 0.75, 7.4e-8]).unwrap()).unwrap())
+    SsPlant::new(tf2ss(&Tf::new(&[7.5e6, 4.6e6], &[1.0, 0.75, 7.4e-8]).unwrap()).unwrap())
 }
 
 fn bench(c: &mut Criterion) {

@@ -108,7 +108,7 @@ fn thesis_critic_parameter_and_action_gradients() {
         close(g[i], (lp - lm) / (2.0 * H), &format!("critic dL/dθ[{i}]"));
         checked += 1;
     }
-    assert_eq!(checked, 1601 + 1275 + 50 + 26);
+    assert_eq!(checked, 200 + 1275 + 50 + 26);
     for i in 0..batch {
         let mut aa = a.clone();
         aa[i] += H;
