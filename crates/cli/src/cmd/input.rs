@@ -1,15 +1,186 @@
-//! `cefas input` (being written).
+//! `cefas input`: identification input signals (MATLAB `idinput` semantics) written to CSV.
+//!
+//! ```text
+//! cefas input prbs|rbs|rgs --n N [--periods M] [--band LO,HI] [--range A,B] [--ts TS] [--seed S] [--out FILE]
+//! cefas input multisine --n N [--sinusoids 10 --trials 10 --grid-skip 1] ...
+//! cefas input b3 [--seed S] [--out FILE]      # the thesis' script B.3 PRBS (1001 samples, Ts 0.1 s, ±10 V)
+//! ```
+//! The CSV has the columns `time,u` (`b3` adds `u_applied`, the sign-flipped copy the script feeds the actuator).
 
-use crate::common::CommonArgs;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::Result;
+use cefas_sysid::input::{multisine, prbs, rbs, rgs, B3Preset, InputOptions, SineData};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde_json::json;
+
+use crate::common::{input_error, print_json, CommonArgs};
 
 /// Arguments of `cefas input`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    #[command(subcommand)]
+    kind: Kind,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Kind {
+    /// Maximum-length pseudo-random binary sequence.
+    Prbs(SignalArgs),
+    /// Random binary signal (sign of band-limited Gaussian noise).
+    Rbs(SignalArgs),
+    /// Random Gaussian signal (band-limited).
+    Rgs(SignalArgs),
+    /// Sum of sinusoids with random phases (lowest crest factor over trials).
+    Multisine(SineArgs),
+    /// The thesis' script B.3 PRBS preset.
+    B3(B3Args),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+struct SignalArgs {
+    /// Samples per period.
+    #[arg(long)]
+    n: usize,
+    /// Number of periods.
+    #[arg(long, default_value_t = 1)]
+    periods: usize,
+    /// Band `LO,HI` in fractions of the Nyquist frequency.
+    #[arg(long, default_value = "0,1")]
+    band: String,
+    /// Range `A,B` (levels of binary signals, mean ± std of RGS, min/max of multisines).
+    #[arg(long, default_value = "-1,1")]
+    range: String,
+    /// Sample time written into the time column.
+    #[arg(long, default_value_t = 1.0)]
+    ts: f64,
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output CSV file (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
     #[command(flatten)]
     common: CommonArgs,
 }
 
+#[derive(Debug, Clone, clap::Args)]
+struct SineArgs {
+    #[command(flatten)]
+    signal: SignalArgs,
+    /// Number of sinusoids.
+    #[arg(long, default_value_t = 10)]
+    sinusoids: usize,
+    /// Random phase trials (lowest crest factor kept).
+    #[arg(long, default_value_t = 10)]
+    trials: usize,
+    /// Frequency grid step.
+    #[arg(long, default_value_t = 1)]
+    grid_skip: usize,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+struct B3Args {
+    /// Random seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output CSV file (default: standard output).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+fn pair(s: &str, what: &str) -> Result<[f64; 2]> {
+    let bad = || input_error(format!("--{what} {s:?}: expected two numbers A,B"));
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    Ok([a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?])
+}
+
+fn options(a: &SignalArgs) -> Result<InputOptions> {
+    if !(a.ts.is_finite() && a.ts > 0.0) {
+        return Err(input_error(format!("--ts {}: must be positive", a.ts)));
+    }
+    Ok(InputOptions {
+        period: a.n,
+        n_periods: a.periods,
+        band: pair(&a.band, "band")?,
+        range: pair(&a.range, "range")?,
+    })
+}
+
+fn write(out: &Option<PathBuf>, ts: f64, cols: &[(&str, &[f64])]) -> Result<()> {
+    let mut text = String::from("time");
+    for (name, _) in cols {
+        text.push(',');
+        text.push_str(name);
+    }
+    text.push('\n');
+    for k in 0..cols[0].1.len() {
+        text.push_str(&format!("{}", k as f64 * ts));
+        for (_, c) in cols {
+            text.push_str(&format!(",{}", c[k]));
+        }
+        text.push('\n');
+    }
+    match out {
+        Some(p) => std::fs::write(p, text).map_err(|e| input_error(format!("cannot write {}: {e}", p.display())))?,
+        None => std::io::stdout().write_all(text.as_bytes())?,
+    }
+    Ok(())
+}
+
+fn summary(json: bool, out: &Option<PathBuf>, v: serde_json::Value) {
+    if json && out.is_some() {
+        print_json(&v);
+    }
+}
+
 /// Runs `cefas input`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`cefas input` is not available in this build yet")
+pub fn run(args: Args) -> Result<()> {
+    let bad = |e: cefas_sysid::SysidError| input_error(e.to_string());
+    match args.kind {
+        Kind::Prbs(a) => {
+            let u = prbs(&options(&a)?, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
+            write(&a.out, a.ts, &[("u", &u)])?;
+            summary(a.common.json, &a.out, json!({"kind": "prbs", "samples": u.len()}));
+        }
+        Kind::Rbs(a) => {
+            let u = rbs(&options(&a)?, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
+            write(&a.out, a.ts, &[("u", &u)])?;
+            summary(a.common.json, &a.out, json!({"kind": "rbs", "samples": u.len()}));
+        }
+        Kind::Rgs(a) => {
+            let u = rgs(&options(&a)?, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
+            write(&a.out, a.ts, &[("u", &u)])?;
+            summary(a.common.json, &a.out, json!({"kind": "rgs", "samples": u.len()}));
+        }
+        Kind::Multisine(s) => {
+            let a = &s.signal;
+            let sd = SineData {
+                n_sinusoids: s.sinusoids,
+                n_trials: s.trials,
+                grid_skip: s.grid_skip,
+            };
+            let m = multisine(&options(a)?, &sd, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
+            write(&a.out, a.ts, &[("u", &m.u)])?;
+            summary(
+                a.common.json,
+                &a.out,
+                json!({"kind": "multisine", "samples": m.u.len(), "crest_factor": m.crest_factor, "freqs": m.freqs}),
+            );
+        }
+        Kind::B3(b) => {
+            let s = B3Preset::default().generate(&mut ChaCha8Rng::seed_from_u64(b.seed)).map_err(bad)?;
+            write(&b.out, s.ts, &[("u", &s.u), ("u_applied", &s.u_applied)])?;
+            summary(
+                b.common.json,
+                &b.out,
+                json!({"kind": "b3", "samples": s.u.len(), "ts": s.ts, "band": s.band, "clock": s.clock}),
+            );
+        }
+    }
+    Ok(())
 }
