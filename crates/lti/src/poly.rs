@@ -184,8 +184,18 @@ pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
     balance_in_place(&mut comp);
     let mut r = linalg::eigenvalues(&comp)?;
     let dp = deriv(core);
-    for z in r.iter_mut() {
-        *z = polish(core, &dp, *z);
+    // Newton-polish only isolated roots (no other root within 5 % relative): in a cluster of a multiple root the eigenvalues are spread
+    // symmetrically (by ~eps^(1/k)) around the true root, which keeps the elementary symmetric functions (the
+    // coefficients) accurate; polishing one member of the cluster would break that symmetry.
+    let orig = r.clone();
+    for (i, z) in r.iter_mut().enumerate() {
+        let clustered = orig
+            .iter()
+            .enumerate()
+            .any(|(j, w)| j != i && (*w - orig[i]).norm() <= 0.05 * orig[i].norm().max(w.norm()));
+        if !clustered {
+            *z = polish(core, &dp, *z);
+        }
     }
     pair_conjugates(&mut r);
     r.sort_by(|a, b| {
