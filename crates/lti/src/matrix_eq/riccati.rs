@@ -104,10 +104,39 @@ fn fro(a: &Mat) -> f64 {
     linalg::norm_fro(a)
 }
 
-/// Continuous-time Riccati residual in G form (symmetrized).
-fn care_residual(f: &Mat, g: &Mat, q: &Mat, x: &Mat) -> (Mat, f64) {
+/// The quadratic coefficient `G` of the CARE, explicit (G form) or factored as `B R^-1 B^T`: the factored form
+/// evaluates `X G X = (X B)(R^-1 B^T X)` without forming `G`, which matters when `X B` cancels (large `X`).
+pub(crate) enum Quad<'a> {
+    /// Explicit `G`.
+    G(&'a Mat),
+    /// `G = B (R^-1 B^T)`.
+    Factor {
+        /// `B`.
+        b: &'a Mat,
+        /// `R^-1 B^T`.
+        rinv_bt: &'a Mat,
+    },
+}
+
+impl Quad<'_> {
+    fn gx(&self, x: &Mat) -> Mat {
+        match self {
+            Quad::G(g) => *g * x,
+            Quad::Factor { b, rinv_bt } => *b * (*rinv_bt * x),
+        }
+    }
+    fn xgx(&self, x: &Mat) -> Mat {
+        match self {
+            Quad::G(g) => x * (*g * x),
+            Quad::Factor { b, rinv_bt } => (x * *b) * (*rinv_bt * x),
+        }
+    }
+}
+
+/// Continuous-time Riccati residual `F^T X + X F - X G X + Q` (symmetrized) and its relative size.
+fn care_residual(f: &Mat, quad: &Quad, q: &Mat, x: &Mat) -> (Mat, f64) {
     let ftx = linalg::transpose(f) * x;
-    let xgx = x * g * x;
+    let xgx = quad.xgx(x);
     let mut res = &ftx + linalg::transpose(&ftx) - &xgx + q;
     res = linalg::symmetrize(&res);
     let denom = fro(q) + 2.0 * fro(&ftx) + fro(&xgx);
@@ -195,7 +224,8 @@ pub fn care(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
     let f = a - b * &rinv_st;
     let g = linalg::symmetrize(&(b * &rinv_bt));
     let qs = linalg::symmetrize(&(&q - &s * &rinv_st));
-    let (x, steps) = care_core(&f, &g, &qs, Some((a, b)))?;
+    let quad = Quad::Factor { b, rinv_bt: &rinv_bt };
+    let (x, steps) = care_core(&f, &g, &qs, Some((a, b)), &quad)?;
     let gain = &rinv_bt * &x + &rinv_st;
     let acl = a - b * &gain;
     // residual in the original form
@@ -226,10 +256,10 @@ pub fn care_g(a: &Mat, g: &Mat, q: &Mat) -> Result<RiccatiSolution> {
     check_square("Q", q, n)?;
     let g = sym_checked("G", g)?;
     let q = sym_checked("Q", q)?;
-    let (x, steps) = care_core(a, &g, &q, None)?;
+    let (x, steps) = care_core(a, &g, &q, None, &Quad::G(&g))?;
     let gain = &g * &x;
     let acl = a - &gain;
-    let (res, rel) = care_residual(a, &g, &q, &x);
+    let (res, rel) = care_residual(a, &Quad::G(&g), &q, &x);
     let condition = care_condition(&acl, a, &g, &q, &x);
     Ok(RiccatiSolution {
         closed_loop_poles: linalg::eigenvalues(&acl)?,
@@ -247,7 +277,7 @@ fn refine_tol(n: usize) -> f64 {
     f64::EPSILON * (n as f64).max(4.0)
 }
 
-fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>) -> Result<(Mat, usize)> {
+fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -> Result<(Mat, usize)> {
     let n = f.nrows();
     if n == 0 {
         return Ok((Mat::zeros(0, 0), 0));
@@ -287,29 +317,30 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>) -> Result<(Mat
     let mut x = Mat::from_fn(n, n, |i, j| xb[(i, j)] / (d[i] * d[j]));
     x = linalg::symmetrize(&x);
     // Kleinman/Newton refinement
-    let (mut res, mut rel) = care_residual(f, g, q, &x);
+    let (mut res, mut rel) = care_residual(f, quad, q, &x);
     let mut steps = 0;
     let tol = refine_tol(n);
-    while rel > tol && steps < 10 {
-        let acl = f - g * &x;
+    while rel > tol && steps < 30 {
+        let acl = f - quad.gx(&x);
         let fac = SchurFactor::new(&linalg::transpose(&acl))?;
         let (delta, _) = fac.lyap(&linalg::scale(&res, -1.0));
         let xn = linalg::symmetrize(&(&x + &delta));
-        let (rn, reln) = care_residual(f, g, q, &xn);
+        let (rn, reln) = care_residual(f, quad, q, &xn);
         if !(reln < rel) {
             break;
         }
         steps += 1;
-        let improved = reln < 0.5 * rel;
+        // stop when the decrease stalls (rounding level reached)
+        let stalled = reln > 0.9 * rel;
         x = xn;
         res = rn;
         rel = reln;
-        if !improved {
+        if stalled {
             break;
         }
     }
     // final check: the closed loop must be stable
-    let acl = f - g * &x;
+    let acl = f - quad.gx(&x);
     let cl = linalg::eigenvalues(&acl)?;
     let worst = cl.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     if worst >= 0.0 || dist <= axis_tol && worst > -axis_tol {
@@ -641,7 +672,7 @@ fn dare_refine(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat, x0: Mat) -> Result<(
     let (mut res, mut rel, mut gain) = dare_residual(a, b, q, r, s, &x)?;
     let tol = refine_tol(n);
     let mut steps = 0;
-    while rel > tol && steps < 10 {
+    while rel > tol && steps < 30 {
         let acl = a - b * &gain;
         let fac = SchurFactor::new(&linalg::transpose(&acl))?;
         let (delta, _) = fac.stein(&linalg::scale(&res, -1.0));
@@ -653,12 +684,12 @@ fn dare_refine(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat, x0: Mat) -> Result<(
             break;
         }
         steps += 1;
-        let improved = reln < 0.5 * rel;
+        let stalled = reln > 0.9 * rel;
         x = xn;
         res = rn;
         rel = reln;
         gain = gn;
-        if !improved {
+        if stalled {
             break;
         }
     }
