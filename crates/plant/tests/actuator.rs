@@ -127,6 +127,15 @@ fn pbh_says_the_full_model_is_minimal() {
     assert_eq!(s.pbh.len(), 7);
     assert!(s.minimal, "PBH margins ctrb {min_c:.3e} obsv {min_o:.3e}");
     assert!(min_c > 1e-9 && min_o > 1e-9);
+    // The LTI core's scaled PBH agrees.
+    let r = cefas_lti::analysis::pbh(&act.ss_position().unwrap()).unwrap();
+    eprintln!(
+        "cefas_lti::analysis::pbh: min margins ctrb {:.2e} obsv {:.2e} (tol {:.0e})",
+        r.min_ctrb_margin(),
+        r.min_obsv_margin(),
+        r.tol
+    );
+    assert!(r.controllable() && r.observable());
     // The transfer function confirms: 7 poles, 1 zero at -150, no pole there (no cancellation).
     let tf = act.tf(0).unwrap();
     let z = tf.zeros().unwrap()[0];
