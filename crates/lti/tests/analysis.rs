@@ -26,6 +26,7 @@ fn poles_match_the_fixture() {
 
 #[test]
 fn invariant_zeros_match_the_fixture() {
+    let mut worst = 0.0f64;
     for s in all_systems() {
         let sys = ss(&s);
         let z = analysis::zeros(&sys).unwrap();
@@ -36,7 +37,9 @@ fn invariant_zeros_match_the_fixture() {
         }
         let d = match_roots(&z, &e);
         assert!(d < 1e-6, "{}: zeros differ by {d:e}: {z:?} vs {e:?}", s["name"]);
+        worst = worst.max(d);
     }
+    eprintln!("zeros: worst relative mismatch {worst:.2e}");
 }
 
 #[test]
@@ -204,6 +207,10 @@ fn actuator_is_minimal_by_pbh_but_not_by_naive_rank() {
         "{:?}",
         (r.scaled.cond_before, r.scaled.cond_after)
     );
+    eprintln!(
+        "actuator7: naive ranks ctrb {} obsv {} (tol {:.2e} / {:.2e}); PBH min margins ctrb {:.3e} obsv {:.3e} (tol {:.0e}); eigenvector cond {:.3e} -> {:.3e}",
+        rc.rank, ro.rank, rc.tol, ro.tol, r.min_ctrb_margin(), r.min_obsv_margin(), r.tol, r.scaled.cond_before, r.scaled.cond_after
+    );
     // The transfer function voltage -> x_L has 7 poles and 1 zero, at -Ks/Cs = -150.
     let z = analysis::zeros(&sys).unwrap();
     assert_eq!(z.len(), 1);
@@ -237,6 +244,7 @@ fn mat_rel_err(x: &Mat, e: &Mat) -> f64 {
 #[test]
 fn gramians_and_hankel_singular_values() {
     let mut checked = 0;
+    let (mut worst_g, mut worst_h) = (0.0f64, 0.0f64);
     for s in all_systems() {
         let sys = ss(&s);
         if !s["stable"].as_bool().unwrap() {
@@ -253,6 +261,7 @@ fn gramians_and_hankel_singular_values() {
         let ec = mat(&s["gram_c"], n, n);
         let eo = mat(&s["gram_o"], n, n);
         // Gramians of the thesis' near-integrator/ill-conditioned tf are large; compare in the norm.
+        worst_g = worst_g.max(mat_rel_err(&wc, &ec)).max(mat_rel_err(&wo, &eo));
         assert!(
             mat_rel_err(&wc, &ec) < 1e-8,
             "{}: Wc rel err {:e}",
@@ -270,9 +279,13 @@ fn gramians_and_hankel_singular_values() {
         for (x, y) in h.iter().zip(eh.iter()) {
             // Relative to the largest HSV (tiny ones are not determined to 1e-8 relative by either tool).
             assert!((x - y).abs() <= 1e-8 * eh[0], "{}: hsv {h:?} vs {eh:?}", s["name"]);
+            worst_h = worst_h.max((x - y).abs() / eh[0]);
         }
         checked += 1;
     }
+    eprintln!(
+        "gramians: {checked} systems, worst rel (Frobenius) {worst_g:.2e}; hsv worst rel to sigma_1 {worst_h:.2e}"
+    );
     assert!(checked >= 20, "only {checked} stable systems");
 }
 
@@ -296,6 +309,14 @@ fn h2_and_hinf_norms() {
             None => assert!(h2.is_infinite(), "{}: h2 {h2}", s["name"]),
         }
         let e = s["hinf"].as_f64().unwrap();
+        eprintln!(
+            "{}: hinf {:.12e} (ref {e:.12e}, rel {:.1e}) at {:.6e} rad/s, {} iterations; h2 {h2:.10e}",
+            s["name"],
+            hi.norm,
+            rel(hi.norm, e, 1e-300),
+            hi.peak_frequency,
+            hi.iterations
+        );
         // The reference is a dense grid refined by a bounded scalar search: it can only be below the supremum.
         assert!(rel(hi.norm, e, 1e-300) < 1e-8, "{}: hinf {:?} vs {e}", s["name"], hi);
         if let Some(ew) = s["hinf_w"].as_f64() {

@@ -21,7 +21,9 @@
 //! has eigenvalues `j w` on the imaginary axis. Starting from a lower bound (the gain at 0, at infinity and at
 //! the pole frequencies), each step takes `gamma = (1 + 2 tol) gamma_lb`, collects the imaginary-axis
 //! eigenvalues `w_1 < .. < w_k`, and raises `gamma_lb` to the largest `sigma_max(G(j (w_i + w_{i+1})/2))`;
-//! it stops when no imaginary eigenvalue remains (then `gamma_lb <= norm < (1 + 2 tol) gamma_lb`).
+//! it stops when no imaginary eigenvalue remains (then `gamma_lb <= norm < (1 + 2 tol) gamma_lb`). The value
+//! is finally polished by a golden-section search of `sigma_max(G(j w))` over the last bracket
+//! `[w_i, w_{i+1}]` that contained the peak.
 //!
 //! Discrete models are mapped to continuous ones by the bilinear (Cayley) transform `z = (1 + s)/(1 - s)`,
 //! which maps the unit circle onto the imaginary axis and preserves the H-infinity norm:
@@ -228,6 +230,7 @@ fn hinf_continuous(sys: &Ss, tol: f64) -> Result<HinfNorm> {
     let c = sys.c();
     let dt = linalg::transpose(d);
     let mut iterations = 0;
+    let mut bracket: Option<(f64, f64)> = None;
     loop {
         iterations += 1;
         if iterations > 60 {
@@ -266,19 +269,19 @@ fn hinf_continuous(sys: &Ss, tol: f64) -> Result<HinfNorm> {
         }
         let mut best = lb;
         let mut bw = wpeak;
-        let probes: Vec<f64> = if ws.len() == 1 {
-            vec![ws[0]]
-        } else {
-            ws.windows(2)
-                .map(|p| 0.5 * (p[0] + p[1]))
-                .chain(ws.iter().copied())
-                .collect()
-        };
-        for w in probes {
+        // Probes: midpoints of consecutive imaginary-axis frequencies (each with its bracket), and the
+        // frequencies themselves.
+        let mut probes: Vec<(f64, Option<(f64, f64)>)> = ws
+            .windows(2)
+            .map(|p| (0.5 * (p[0] + p[1]), Some((p[0], p[1]))))
+            .collect();
+        probes.extend(ws.iter().map(|&w| (w, None)));
+        for (w, br) in probes {
             let g = sigma_max_at(sys, w)?;
             if g > best {
                 best = g;
                 bw = w;
+                bracket = br;
             }
         }
         if best <= lb * (1.0 + tol) {
@@ -291,9 +294,54 @@ fn hinf_continuous(sys: &Ss, tol: f64) -> Result<HinfNorm> {
         lb = best;
         wpeak = bw;
     }
+    // The iteration leaves gamma_lb within the relative tolerance of the peak; polish the value by a
+    // golden-section search of sigma_max over the last bracket [w_i, w_{i+1}] that contains the peak.
+    if let Some((lo, hi)) = bracket {
+        let (w, g) = golden_max(|w| sigma_max_at(sys, w), lo, hi, wpeak)?;
+        if g > lb {
+            lb = g;
+            wpeak = w;
+        }
+    }
     Ok(HinfNorm {
         norm: lb,
         peak_frequency: wpeak,
         iterations,
     })
+}
+
+/// Golden-section maximization of a unimodal function on `[lo, hi]` (60 steps), also comparing `start`.
+fn golden_max(f: impl Fn(f64) -> Result<f64>, lo: f64, hi: f64, start: f64) -> Result<(f64, f64)> {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let mut x1 = b - r * (b - a);
+    let mut x2 = a + r * (b - a);
+    let mut f1 = f(x1)?;
+    let mut f2 = f(x2)?;
+    let mut best = (start, f(start)?);
+    for _ in 0..60 {
+        if f1 > best.1 {
+            best = (x1, f1);
+        }
+        if f2 > best.1 {
+            best = (x2, f2);
+        }
+        if b - a <= 1e-15 * b.abs().max(1e-300) {
+            break;
+        }
+        if f1 < f2 {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + r * (b - a);
+            f2 = f(x2)?;
+        } else {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - r * (b - a);
+            f1 = f(x1)?;
+        }
+    }
+    Ok(best)
 }
