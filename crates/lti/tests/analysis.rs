@@ -407,4 +407,8 @@ fn analysis_errors_are_typed() {
     assert!(analysis::balred(&st, 3).is_err());
     assert!(analysis::ctrb_rank(&st, Some(f64::NAN)).is_err());
     assert!(analysis::hinfnorm(&st, Some(-1.0)).is_err());
+    assert!(analysis::pbh_with_tol(&st, f64::NAN).is_err());
+    // A looser tolerance than the actuator's smallest margin (3e-9) declares a mode unobservable.
+    let act = ss(&system("actuator7"));
+    assert!(!analysis::pbh_with_tol(&act, 1e-6).unwrap().observable());
 }

@@ -20,7 +20,7 @@ mod zeros;
 
 pub use gram::{balreal, balred, gram, hsvd, BalancedRealization, BalredResult, GramKind};
 pub use norms::{freq_eval, h2norm, hinfnorm, HinfNorm};
-pub use pbh::{pbh, ModeTest, PbhReport, DEFAULT_PBH_TOL};
+pub use pbh::{pbh, pbh_with_tol, ModeTest, PbhReport, DEFAULT_PBH_TOL};
 pub use zeros::zeros;
 
 use crate::error::{LtiError, Result};
