@@ -31,10 +31,17 @@ fn bench(c: &mut Criterion) {
     let (est, val) = data();
     let opts = SweepOptions::default();
     let rows = sweep(&est, &val, &[], &opts).unwrap();
-    eprintln!("sweep: {} models, best {} with validation fit {:.2} %", rows.len(), rows[0].name, rows[0].fit_validation);
+    eprintln!(
+        "sweep: {} models, best {} with validation fit {:.2} %",
+        rows.len(),
+        rows[0].name,
+        rows[0].fit_validation
+    );
     let mut g = c.benchmark_group("sysid");
     g.sample_size(10);
-    g.bench_function("sweep_poles1to7_1001samples", |b| b.iter(|| sweep(&est, &val, &[], &opts).unwrap()));
+    g.bench_function("sweep_poles1to7_1001samples", |b| {
+        b.iter(|| sweep(&est, &val, &[], &opts).unwrap())
+    });
     g.finish();
 }
 

@@ -111,7 +111,11 @@ impl ArxModel {
 /// Estimates an ARX model of orders `na`, `nb` (at least 1) and delay `nk` from SISO data.
 pub fn arx(data: &IdData, na: usize, nb: usize, nk: usize) -> Result<ArxModel> {
     if data.n_outputs() != 1 || data.n_inputs() != 1 {
-        return Err(SysidError::param("data", "MIMO", "arx needs single-input single-output data"));
+        return Err(SysidError::param(
+            "data",
+            "MIMO",
+            "arx needs single-input single-output data",
+        ));
     }
     if nb == 0 {
         return Err(SysidError::param("nb", 0, "must be at least 1"));

@@ -166,7 +166,11 @@ impl IdData {
     /// Experiment `e` alone.
     pub fn experiment(&self, e: usize) -> Result<Self> {
         if e >= self.experiments.len() {
-            return Err(SysidError::param("experiment", e, format!("there are {}", self.experiments.len())));
+            return Err(SysidError::param(
+                "experiment",
+                e,
+                format!("there are {}", self.experiments.len()),
+            ));
         }
         let mut out = self.clone();
         out.experiments = vec![self.experiments[e].clone()];
@@ -194,10 +198,18 @@ impl IdData {
     /// Keeps only output `i` and input `j` (a SISO view).
     pub fn select(&self, output: usize, input: usize) -> Result<Self> {
         if output >= self.n_outputs() {
-            return Err(SysidError::param("output", output, format!("there are {} outputs", self.n_outputs())));
+            return Err(SysidError::param(
+                "output",
+                output,
+                format!("there are {} outputs", self.n_outputs()),
+            ));
         }
         if input >= self.n_inputs() {
-            return Err(SysidError::param("input", input, format!("there are {} inputs", self.n_inputs())));
+            return Err(SysidError::param(
+                "input",
+                input,
+                format!("there are {} inputs", self.n_inputs()),
+            ));
         }
         let mut out = self.clone();
         for ex in &mut out.experiments {
@@ -589,7 +601,11 @@ pub fn read_xlsx_table(path: &Path, sheet: Option<&str>) -> Result<Table> {
     let mut wb = open_workbook_auto(path).map_err(|e| io(e.to_string()))?;
     let name = match sheet {
         Some(s) => s.to_string(),
-        None => wb.sheet_names().first().cloned().ok_or_else(|| io("workbook has no sheet".into()))?,
+        None => wb
+            .sheet_names()
+            .first()
+            .cloned()
+            .ok_or_else(|| io("workbook has no sheet".into()))?,
     };
     let range = wb.worksheet_range(&name).map_err(|e| io(e.to_string()))?;
     let rows: Vec<Vec<String>> = range
@@ -611,7 +627,11 @@ pub fn read_xlsx_table(path: &Path, sheet: Option<&str>) -> Result<Table> {
 
 /// Reads a data file (CSV by default, XLSX/XLS/ODS by extension) and builds [`IdData`] with `layout`.
 pub fn read(path: &Path, layout: &Layout) -> Result<IdData> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let t = match ext.as_str() {
         "xlsx" | "xls" | "xlsm" | "ods" => read_xlsx_table(path, None)?,
         _ => read_csv_table(path)?,

@@ -67,7 +67,11 @@ pub fn metrics(y: &[&[f64]], yhat: &[&[f64]], n_params: usize) -> Metrics {
     let nf = n as f64;
     let d = n_params as f64;
     let v = sse / nf;
-    let fpe = if d < nf { v * (1.0 + d / nf) / (1.0 - d / nf) } else { f64::INFINITY };
+    let fpe = if d < nf {
+        v * (1.0 + d / nf) / (1.0 - d / nf)
+    } else {
+        f64::INFINITY
+    };
     let base = nf * v.ln() + nf * ((2.0 * std::f64::consts::PI).ln() + 1.0);
     let aic = base + 2.0 * d;
     Metrics {
@@ -76,7 +80,11 @@ pub fn metrics(y: &[&[f64]], yhat: &[&[f64]], n_params: usize) -> Metrics {
         fpe,
         aic,
         naic: v.ln() + 2.0 * d / nf,
-        aicc: if nf - d - 1.0 > 0.0 { aic + 2.0 * d * (d + 1.0) / (nf - d - 1.0) } else { f64::INFINITY },
+        aicc: if nf - d - 1.0 > 0.0 {
+            aic + 2.0 * d * (d + 1.0) / (nf - d - 1.0)
+        } else {
+            f64::INFINITY
+        },
         bic: base + d * nf.ln(),
         n,
         n_params,

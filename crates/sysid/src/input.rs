@@ -217,7 +217,9 @@ pub fn rgs(opts: &InputOptions, rng: &mut impl Rng) -> Result<Vec<f64>> {
     let f = filtered_noise(opts, rng)?;
     let n = f.len() as f64;
     let mean = f.iter().sum::<f64>() / n;
-    let sd = (f.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt().max(f64::MIN_POSITIVE);
+    let sd = (f.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n)
+        .sqrt()
+        .max(f64::MIN_POSITIVE);
     let m = 0.5 * (opts.range[0] + opts.range[1]);
     let s = 0.5 * (opts.range[1] - opts.range[0]);
     Ok(opts.repeat(f.into_iter().map(|v| m + s * (v - mean) / sd).collect()))
@@ -383,7 +385,10 @@ impl B3Preset {
         if !(self.settling_time > 0.0 && self.ts > 0.0 && self.duration > self.ts) {
             return Err(SysidError::param(
                 "b3 preset",
-                format!("settling {} ts {} duration {}", self.settling_time, self.ts, self.duration),
+                format!(
+                    "settling {} ts {} duration {}",
+                    self.settling_time, self.ts, self.duration
+                ),
                 "need positive settling time and sample time, duration above ts",
             ));
         }

@@ -41,7 +41,10 @@ pub fn lstsq(what: &str, a: &Mat, b: &[f64]) -> Result<(Vec<f64>, f64)> {
     let x = qr.solve_lstsq(&rhs);
     let out: Vec<f64> = (0..p).map(|i| x[(i, 0)]).collect();
     if out.iter().any(|v| !v.is_finite()) {
-        return Err(SysidError::numerical(what, format!("non-finite solution (R diagonal ratio {rc:.3e})")));
+        return Err(SysidError::numerical(
+            what,
+            format!("non-finite solution (R diagonal ratio {rc:.3e})"),
+        ));
     }
     Ok((out, rc))
 }

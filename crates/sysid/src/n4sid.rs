@@ -147,7 +147,13 @@ pub fn n4sid(data: &IdData, opts: &N4sidOptions) -> Result<N4sidResult> {
     let (u, sv, _) = linalg::svd(&target)?;
     let n = match opts.order {
         Some(n) if n >= 1 && n < s => n,
-        Some(n) => return Err(SysidError::param("order", n, format!("must be within 1..{s} (block rows {s})"))),
+        Some(n) => {
+            return Err(SysidError::param(
+                "order",
+                n,
+                format!("must be within 1..{s} (block rows {s})"),
+            ))
+        }
         None => order_by_gap(&sv, s - 1),
     };
     let gamma = Mat::from_fn(s * l, n, |a, b| u[(a, b)] * sv[b].sqrt());
@@ -207,8 +213,16 @@ pub fn n4sid(data: &IdData, opts: &N4sidOptions) -> Result<N4sidResult> {
     let (th, _) = lstsq("n4sid B/D/x0 regression", &reg, &rhs)?;
     let x0 = th[..n].to_vec();
     let b = Mat::from_fn(n, m, |r, ch| th[n + ch * n + r]);
-    let d = Mat::from_fn(l, m, |o, ch| if opts.feedthrough { th[n + n * m + o * m + ch] } else { 0.0 });
-    let yhat: Vec<f64> = (0..n_samp).map(|k| (0..p).map(|q| reg[(k * l, q)] * th[q]).sum()).collect();
+    let d = Mat::from_fn(l, m, |o, ch| {
+        if opts.feedthrough {
+            th[n + n * m + o * m + ch]
+        } else {
+            0.0
+        }
+    });
+    let yhat: Vec<f64> = (0..n_samp)
+        .map(|k| (0..p).map(|q| reg[(k * l, q)] * th[q]).sum())
+        .collect();
     let model = Ss::discrete(a, b, c, d, data.ts())?;
     let met = metrics(&[&ex.y[0]], &[&yhat], p - n);
     Ok(N4sidResult {

@@ -96,7 +96,11 @@ pub fn clip_negative_outputs(data: &IdData) -> IdData {
 pub fn split_at(data: &IdData, k: usize) -> Result<(IdData, IdData)> {
     let n = (0..data.n_experiments()).map(|e| data.len(e)).min().unwrap_or(0);
     if k == 0 || k >= n {
-        return Err(SysidError::param("split index", k, format!("must be within 1..{}", n.saturating_sub(1))));
+        return Err(SysidError::param(
+            "split index",
+            k,
+            format!("must be within 1..{}", n.saturating_sub(1)),
+        ));
     }
     let mut a = data.clone();
     let mut b = data.clone();
@@ -153,7 +157,11 @@ fn check_edge(w: f64) -> Result<()> {
     if w > 0.0 && w < 1.0 {
         Ok(())
     } else {
-        Err(SysidError::param("band edge", w, "must be in (0, 1) (fraction of the Nyquist frequency)"))
+        Err(SysidError::param(
+            "band edge",
+            w,
+            "must be in (0, 1) (fraction of the Nyquist frequency)",
+        ))
     }
 }
 
@@ -175,7 +183,11 @@ pub fn butter(order: usize, band: Band) -> Result<Sos> {
             check_edge(lo)?;
             check_edge(hi)?;
             if lo >= hi {
-                return Err(SysidError::param("band", format!("[{lo}, {hi}]"), "lower edge must be below upper"));
+                return Err(SysidError::param(
+                    "band",
+                    format!("[{lo}, {hi}]"),
+                    "lower edge must be below upper",
+                ));
             }
             let mut s = butter_half(order, lo, true);
             s.sections.extend(butter_half(order, hi, false).sections);
@@ -190,7 +202,7 @@ fn butter_half(n: usize, w: f64, high: bool) -> Sos {
     for k in 0..n / 2 {
         let theta = std::f64::consts::PI * (2 * k + n + 1) as f64 / (2 * n) as f64;
         let re = theta.cos(); // unit prototype pole re < 0
-        // prototype section 1/(s^2 - 2 re s + 1); scaled: lowpass s -> s/wc, highpass s -> wc/s
+                              // prototype section 1/(s^2 - 2 re s + 1); scaled: lowpass s -> s/wc, highpass s -> wc/s
         let a1 = -2.0 * re * wc;
         let a0 = wc * wc;
         let c0 = 4.0 + 2.0 * a1 + a0;

@@ -142,7 +142,13 @@ pub fn table_markdown(rows: &[SweepRow], cross_names: &[&str]) -> String {
         for f in &r.fit_cross {
             s.push_str(&format!(" {f:.2} |"));
         }
-        s.push_str(&format!(" {:.4e} | {:.4e} | {:.2} | {} |\n", r.mse, r.fpe, r.aic, if r.stable { "yes" } else { "no" }));
+        s.push_str(&format!(
+            " {:.4e} | {:.4e} | {:.2} | {} |\n",
+            r.mse,
+            r.fpe,
+            r.aic,
+            if r.stable { "yes" } else { "no" }
+        ));
     }
     s
 }

@@ -217,7 +217,9 @@ impl Discretized {
             }
         }
         let tr: f64 = (0..n).map(|i| g[i * n + i]).sum();
-        let gm = Mat::from_fn(n, n, |i, j| g[i * n + j] + if i == j { 1e-12 * tr + 1e-300 } else { 0.0 });
+        let gm = Mat::from_fn(n, n, |i, j| {
+            g[i * n + j] + if i == j { 1e-12 * tr + 1e-300 } else { 0.0 }
+        });
         let hm = Mat::from_fn(n, 1, |i, _| h[i]);
         let Ok(x0) = linalg::solve(&gm, &hm) else { return };
         let x0: Vec<f64> = (0..n).map(|i| x0[(i, 0)]).collect();
@@ -519,8 +521,15 @@ impl Problem {
             if aux.iter().any(|a| a.iter().any(|v| !v.is_finite())) {
                 return Some(theta);
             }
-            let Some(next) = self.iv_step(&den, Some(&aux)) else { break };
-            let dn = next.iter().zip(&theta).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+            let Some(next) = self.iv_step(&den, Some(&aux)) else {
+                break;
+            };
+            let dn = next
+                .iter()
+                .zip(&theta)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
             let tn = theta.iter().map(|a| a * a).sum::<f64>().sqrt();
             theta = next;
             if dn <= 1e-9 * tn.max(1e-12) {
@@ -569,7 +578,9 @@ pub fn tfest(data: &IdData, n_poles: usize, n_zeros: usize, opts: &TfestOptions)
             let mut best: Option<TfEstimate> = None;
             let mut costs = vec![];
             for d in 0..=max {
-                let Ok(e) = estimate_with_delay(data, n_poles, n_zeros, d, opts, vec![]) else { continue };
+                let Ok(e) = estimate_with_delay(data, n_poles, n_zeros, d, opts, vec![]) else {
+                    continue;
+                };
                 let c = e.metrics.mse * e.metrics.n as f64;
                 costs.push((d, c));
                 if best.as_ref().is_none_or(|b| c < b.metrics.mse * b.metrics.n as f64) {
@@ -609,10 +620,18 @@ fn estimate_with_delay(
     let su = rms(data.experiments().iter().flat_map(|e| e.u[0].iter().copied()));
     let sy = rms(data.experiments().iter().flat_map(|e| e.y[0].iter().copied()));
     if !(su > 0.0) {
-        return Err(SysidError::param("input", "all zero", "the input carries no excitation"));
+        return Err(SysidError::param(
+            "input",
+            "all zero",
+            "the input carries no excitation",
+        ));
     }
     if !(sy > 0.0) {
-        return Err(SysidError::param("output", "all zero", "the output is identically zero"));
+        return Err(SysidError::param(
+            "output",
+            "all zero",
+            "the output is identically zero",
+        ));
     }
     let exps = data
         .experiments()

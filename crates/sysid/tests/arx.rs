@@ -52,7 +52,10 @@ fn oe_is_consistent_under_output_noise() {
     let dn = IdData::siso(yn, d.u(0, 0).to_vec(), d.ts()).unwrap();
     let m = oe(&dn, 2, 2, 1).unwrap();
     let a = arx(&dn, 2, 2, 1).unwrap();
-    println!("oe f {:?} b {:?} | true den {den:?} num {num:?}; arx a {:?}", m.f, m.b, a.a);
+    println!(
+        "oe f {:?} b {:?} | true den {den:?} num {num:?}; arx a {:?}",
+        m.f, m.b, a.a
+    );
     for i in 1..3 {
         assert!((m.f[i] - den[i]).abs() < 4.0 * m.std_errors[2 + i - 1], "f{i}");
     }

@@ -43,7 +43,10 @@ fn simulation_matches_scipy_and_initial_state_is_estimated() {
     let d = IdData::siso(y[300..].to_vec(), u[300..].to_vec(), ts).unwrap();
     let zero = compare_tf(&tf, 0, &d, InitialCondition::Zero, 4).unwrap();
     let est = compare_tf(&tf, 0, &d, InitialCondition::Estimate, 4).unwrap();
-    println!("fit from zero state {:.3} %, estimated state {:.6} %", zero.metrics.fit, est.metrics.fit);
+    println!(
+        "fit from zero state {:.3} %, estimated state {:.6} %",
+        zero.metrics.fit, est.metrics.fit
+    );
     assert!(est.metrics.fit > 99.99);
     assert!(zero.metrics.fit < est.metrics.fit);
     // a discrete model with delay: one sample of delay shifts the output
@@ -67,7 +70,9 @@ fn residual_tests() {
     assert!((r.auto_bound - 2.5758293 / (n as f64).sqrt()).abs() < 1e-6);
     assert!(r.white && r.independent, "white noise passes: {:?}", r.auto);
     // coloured residuals, correlated with the input: both tests fail
-    let col: Vec<f64> = (0..n).map(|k| e[k] + if k > 0 { 0.8 * e[k - 1] + 0.5 * u[k - 1] } else { 0.0 }).collect();
+    let col: Vec<f64> = (0..n)
+        .map(|k| e[k] + if k > 0 { 0.8 * e[k - 1] + 0.5 * u[k - 1] } else { 0.0 })
+        .collect();
     let r = residuals(&col, &u, 20).unwrap();
     assert!(!r.white && !r.independent);
     assert_eq!(r.cross.len(), 41);

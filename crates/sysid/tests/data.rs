@@ -18,7 +18,11 @@ fn layout(y: &str, u: &str, ts: Option<f64>, time: Option<&str>) -> Layout {
 
 #[test]
 fn csv_with_header_by_name_and_index() {
-    let d = read(&data_path("daisy_hairdryer.csv"), &layout("y_outlet_air_temp", "0", Some(0.08), None)).unwrap();
+    let d = read(
+        &data_path("daisy_hairdryer.csv"),
+        &layout("y_outlet_air_temp", "0", Some(0.08), None),
+    )
+    .unwrap();
     assert_eq!(d.len(0), 1000);
     assert_eq!(d.ts(), 0.08);
     assert_eq!(d.output_names, vec!["y_outlet_air_temp"]);
@@ -74,16 +78,23 @@ fn bad_files_name_row_and_column() {
         e => panic!("{e}"),
     }
     let e = layout("nope", "u", Some(1.0), None).apply(&t).unwrap_err();
-    assert!(e.to_string().contains("nope") && e.to_string().contains("available"), "{e}");
+    assert!(
+        e.to_string().contains("nope") && e.to_string().contains("available"),
+        "{e}"
+    );
     assert!(layout("y", "u", None, None).apply(&t).is_err(), "no sample time");
 }
 
 #[test]
 fn slicing_merging_and_export() {
-    let d = IdData::siso((0..10).map(f64::from).collect(), (0..10).map(|k| f64::from(k) * 2.0).collect(), 0.1)
-        .unwrap()
-        .with_names(&["p"], &["v"])
-        .unwrap();
+    let d = IdData::siso(
+        (0..10).map(f64::from).collect(),
+        (0..10).map(|k| f64::from(k) * 2.0).collect(),
+        0.1,
+    )
+    .unwrap()
+    .with_names(&["p"], &["v"])
+    .unwrap();
     let s = d.slice(2..5).unwrap();
     assert_eq!(s.y(0, 0), &[2.0, 3.0, 4.0]);
     assert!(d.slice(5..20).is_err());
@@ -120,7 +131,10 @@ fn xlsx_in_the_script_b4_layout() {
     assert!((d.ts() - 0.1).abs() < 1e-9);
     assert_eq!(d.output_units, vec!["Pa", "Pa"]);
     assert_eq!(d.input_units, vec!["m"]);
-    assert!((d.y(0, 0)[3] - (-5.0)).abs() < 1e-9, "a negative pressure kept until preprocessing");
+    assert!(
+        (d.y(0, 0)[3] - (-5.0)).abs() < 1e-9,
+        "a negative pressure kept until preprocessing"
+    );
     assert!((d.u(0, 0)[10] - 0.001 * 10.0f64.sin()).abs() < 1e-12);
     let clipped = cefas_sysid::preprocess::clip_negative_outputs(&d);
     assert_eq!(clipped.y(0, 0)[3], 0.0);

@@ -99,17 +99,27 @@ fn prbs_band_spectrum_and_switching() {
     };
     let integral = |a: f64, b: f64| {
         let k = 20000;
-        (0..k).map(|i| dirichlet(a + (b - a) * (i as f64 + 0.5) / k as f64)).sum::<f64>() * (b - a) / k as f64
+        (0..k)
+            .map(|i| dirichlet(a + (b - a) * (i as f64 + 0.5) / k as f64))
+            .sum::<f64>()
+            * (b - a)
+            / k as f64
     };
     let total = integral(0.0, 0.5);
     let theory_band = integral(0.0, 0.5 / clock as f64) / total;
     let theory_above = integral(1.0 / clock as f64, 0.5) / total;
     let frac = power_fraction_below(&u, 0.5 / clock as f64);
     println!("power below band edge {frac:.4} (theory {theory_band:.4})");
-    assert!((frac - theory_band).abs() < 0.03, "power below the band edge {frac} vs {theory_band}");
+    assert!(
+        (frac - theory_band).abs() < 0.03,
+        "power below the band edge {frac} vs {theory_band}"
+    );
     let above_null = 1.0 - power_fraction_below(&u, 1.0 / clock as f64);
     println!("power above first null {above_null:.4} (theory {theory_above:.4})");
-    assert!((above_null - theory_above).abs() < 0.03, "power above the first null {above_null}");
+    assert!(
+        (above_null - theory_above).abs() < 0.03,
+        "power above the first null {above_null}"
+    );
 }
 
 #[test]
@@ -186,7 +196,10 @@ fn multisine_lowest_crest_factor_and_grid() {
     let pi = std::f64::consts::PI;
     for w in &ms.freqs {
         let k = w * 500.0 / (2.0 * pi);
-        assert!((k - k.round()).abs() < 1e-9 && (k.round() as usize - 1) % 2 == 0, "grid {k}");
+        assert!(
+            (k - k.round()).abs() < 1e-9 && (k.round() as usize - 1) % 2 == 0,
+            "grid {k}"
+        );
     }
     let lo = ms.u.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = ms.u.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -194,10 +207,7 @@ fn multisine_lowest_crest_factor_and_grid() {
     // the kept trial is no worse than 15 fresh random trials on average
     let one = multisine(
         &opts,
-        &SineData {
-            n_trials: 1,
-            ..sd
-        },
+        &SineData { n_trials: 1, ..sd },
         &mut ChaCha8Rng::seed_from_u64(99),
     )
     .unwrap();

@@ -2,15 +2,15 @@
 
 mod common;
 
-use cefas_sysid::preprocess::{
-    butter, decimate, detrend, detrend_signal, split_at, split_fraction, Band, Detrend,
-};
+use cefas_sysid::preprocess::{butter, decimate, detrend, detrend_signal, split_at, split_fraction, Band, Detrend};
 use cefas_sysid::IdData;
 use common::{fixture, vecf};
 
 #[test]
 fn detrend_mean_and_linear() {
-    let mut x: Vec<f64> = (0..50).map(|k| 3.0 + 0.5 * k as f64 + if k % 2 == 0 { 1.0 } else { -1.0 }).collect();
+    let mut x: Vec<f64> = (0..50)
+        .map(|k| 3.0 + 0.5 * k as f64 + if k % 2 == 0 { 1.0 } else { -1.0 })
+        .collect();
     let t = detrend_signal(&mut x, Detrend::Linear);
     assert!((t.slope - 0.5).abs() < 0.01 && (t.offset - 3.0).abs() < 0.1);
     assert!(x.iter().all(|v| (v.abs() - 1.0).abs() < 0.1));
@@ -38,14 +38,20 @@ fn butterworth_matches_scipy() {
         let yref = vecf(&case["sosfilt"]);
         let scale = yref.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         for (a, b) in y.iter().zip(&yref) {
-            assert!((a - b).abs() < 1e-9 * scale.max(1.0), "{kind} {order} {w:?}: {a} vs {b}");
+            assert!(
+                (a - b).abs() < 1e-9 * scale.max(1.0),
+                "{kind} {order} {w:?}: {a} vs {b}"
+            );
         }
         // zero-phase: agrees with scipy's filtfilt away from the ends (the edge handling differs)
         let zf = sos.filtfilt(&x);
         let zref = vecf(&case["filtfilt"]);
         let n = x.len();
         for k in n / 4..3 * n / 4 {
-            assert!((zf[k] - zref[k]).abs() < 1e-6 * scale.max(1.0), "filtfilt {kind} {order} at {k}");
+            assert!(
+                (zf[k] - zref[k]).abs() < 1e-6 * scale.max(1.0),
+                "filtfilt {kind} {order} at {k}"
+            );
         }
     }
     assert!(butter(0, Band::Low(0.5)).is_err());
@@ -65,7 +71,11 @@ fn decimation_keeps_the_pass_band_and_removes_aliases() {
     assert_eq!(r.len(0), 500);
     for k in 50..450 {
         let want = slow[4 * k];
-        assert!((r.y(0, 0)[k] - want).abs() < 0.02, "sample {k}: {} vs {want}", r.y(0, 0)[k]);
+        assert!(
+            (r.y(0, 0)[k] - want).abs() < 0.02,
+            "sample {k}: {} vs {want}",
+            r.y(0, 0)[k]
+        );
     }
     assert!(decimate(&d, 0).is_err());
 }

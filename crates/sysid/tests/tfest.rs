@@ -14,7 +14,13 @@ use rand_distr::{Distribution, Normal};
 fn case(name: &str) -> (Vec<f64>, Vec<f64>, f64, Vec<f64>, Vec<f64>) {
     let f = fixture("roundtrip.json");
     let c = &f[name];
-    (vecf(&c["u"]), vecf(&c["y"]), c["ts"].as_f64().unwrap(), vecf(&c["num"]), vecf(&c["den"]))
+    (
+        vecf(&c["u"]),
+        vecf(&c["y"]),
+        c["ts"].as_f64().unwrap(),
+        vecf(&c["num"]),
+        vecf(&c["den"]),
+    )
 }
 
 /// True parameters `[a_1.., b_0..]` from a (possibly non-monic) tf.
@@ -31,7 +37,10 @@ fn roundtrip_noise_free(name: &str, np: usize, nz: usize) {
     let d = IdData::siso(y, u, ts).unwrap();
     let e = tfest(&d, np, nz, &TfestOptions::default()).unwrap();
     let truth = true_params(&num, &den);
-    println!("{name}: fit {:.6} % init fit {:.3} % iterations {}", e.metrics.fit, e.init_fit, e.iterations);
+    println!(
+        "{name}: fit {:.6} % init fit {:.3} % iterations {}",
+        e.metrics.fit, e.init_fit, e.iterations
+    );
     println!("  estimated {:?}\n  true      {:?}", e.params, truth);
     assert!(e.metrics.fit > 99.9, "{name}: fit {}", e.metrics.fit);
     // poles and the DC behaviour agree
@@ -90,9 +99,15 @@ fn unbiased(name: &str, np: usize, nz: usize, check_spread: &[usize]) {
             "{name} param {i}: true {:.6e} mean {:.6e} reported se {:.3e} empirical sd {:.3e} bias/se_mean {:.2}",
             truth[i], m, mse, sd, z
         );
-        assert!(z.abs() < 3.5, "{name} param {i}: bias {z:.2} standard errors of the mean");
+        assert!(
+            z.abs() < 3.5,
+            "{name} param {i}: bias {z:.2} standard errors of the mean"
+        );
         if check_spread.contains(&i) {
-            assert!(sd / mse > 0.6 && sd / mse < 1.6, "{name} param {i}: spread {sd:.3e} vs reported {mse:.3e}");
+            assert!(
+                sd / mse > 0.6 && sd / mse < 1.6,
+                "{name} param {i}: spread {sd:.3e} vs reported {mse:.3e}"
+            );
         }
     }
 }
@@ -134,7 +149,11 @@ fn hairdryer_two_poles_one_zero_with_delay() {
     );
     assert_eq!(e.delay, ref_delay);
     assert!(v.metrics.fit >= 85.0, "validation fit {}", v.metrics.fit);
-    assert!(v.metrics.fit >= ref_fit - 0.05, "validation fit {} below scipy reference {ref_fit}", v.metrics.fit);
+    assert!(
+        v.metrics.fit >= ref_fit - 0.05,
+        "validation fit {} below scipy reference {ref_fit}",
+        v.metrics.fit
+    );
     let ref_sse = best["sse_est"].as_f64().unwrap();
     let sse = e.metrics.mse * e.metrics.n as f64;
     assert!(sse <= ref_sse * (1.0 + 1e-4), "estimation SSE {sse} vs scipy {ref_sse}");

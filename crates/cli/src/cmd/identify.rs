@@ -109,8 +109,16 @@ struct DataArgs {
 fn parse_range(s: &str, n: usize, what: &str) -> Result<std::ops::Range<usize>> {
     let bad = || input_error(format!("--{what} {s:?}: expected A..B with 0 <= A < B <= {n}"));
     let (a, b) = s.split_once("..").ok_or_else(bad)?;
-    let a: usize = if a.trim().is_empty() { 0 } else { a.trim().parse().map_err(|_| bad())? };
-    let b: usize = if b.trim().is_empty() { n } else { b.trim().parse().map_err(|_| bad())? };
+    let a: usize = if a.trim().is_empty() {
+        0
+    } else {
+        a.trim().parse().map_err(|_| bad())?
+    };
+    let b: usize = if b.trim().is_empty() {
+        n
+    } else {
+        b.trim().parse().map_err(|_| bad())?
+    };
     if a >= b || b > n {
         return Err(bad());
     }
@@ -125,7 +133,10 @@ struct Prepared {
 }
 
 fn prepare(d: &DataArgs) -> Result<Prepared> {
-    let path = d.data.as_ref().ok_or_else(|| input_error("give a data file (DATA.csv)"))?;
+    let path = d
+        .data
+        .as_ref()
+        .ok_or_else(|| input_error("give a data file (DATA.csv)"))?;
     let input = d.input.as_ref().ok_or_else(|| input_error("give --input COL"))?;
     let output = d.output.as_ref().ok_or_else(|| input_error("give --output COL"))?;
     let layout = Layout {
@@ -146,14 +157,21 @@ fn prepare(d: &DataArgs) -> Result<Prepared> {
         Some(o) => return Err(input_error(format!("--detrend {o:?}: expected mean, linear or none"))),
     }
     let n = data.len(0);
-    let val_range = d.validation.as_deref().map(|s| parse_range(s, n, "validation")).transpose()?;
+    let val_range = d
+        .validation
+        .as_deref()
+        .map(|s| parse_range(s, n, "validation"))
+        .transpose()?;
     let est_range = match (&d.estimation, &val_range) {
         (Some(s), _) => parse_range(s, n, "estimation")?,
         (None, Some(v)) if v.start > 0 => 0..v.start,
         _ => 0..n,
     };
     let est = data.slice(est_range).map_err(|e| input_error(e.to_string()))?;
-    let val = val_range.map(|r| data.slice(r)).transpose().map_err(|e| input_error(e.to_string()))?;
+    let val = val_range
+        .map(|r| data.slice(r))
+        .transpose()
+        .map_err(|e| input_error(e.to_string()))?;
     let delay = match d.delay.as_str() {
         "auto" => Delay::Search { max: d.max_delay },
         s => Delay::Fixed(
@@ -164,7 +182,11 @@ fn prepare(d: &DataArgs) -> Result<Prepared> {
     let opts = TfestOptions {
         delay,
         enforce_stability: d.enforce_stability,
-        initial_condition: if d.zero_initial_state { InitialCondition::Zero } else { InitialCondition::Estimate },
+        initial_condition: if d.zero_initial_state {
+            InitialCondition::Zero
+        } else {
+            InitialCondition::Estimate
+        },
         ..TfestOptions::default()
     };
     Ok(Prepared {
@@ -180,7 +202,9 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(Sub::Sweep(s)) = args.sub {
         return run_sweep(s);
     }
-    let np = args.n_poles.ok_or_else(|| input_error("give --np P (number of poles)"))?;
+    let np = args
+        .n_poles
+        .ok_or_else(|| input_error("give --np P (number of poles)"))?;
     let p = prepare(&args.data)?;
     let e = tfest(&p.est, np, args.n_zeros, &p.opts).map_err(|err| match err {
         cefas_sysid::SysidError::InvalidParam { .. } | cefas_sysid::SysidError::TooFewSamples { .. } => {
@@ -239,7 +263,12 @@ fn run_sweep(s: SweepArgs) -> Result<()> {
         .ok_or_else(|| input_error(format!("--poles {:?}: expected A..B", s.poles)))?;
     let (a, b): (usize, usize) = match (a.trim().parse(), b.trim().parse()) {
         (Ok(a), Ok(b)) if a >= 1 && a <= b && b <= 20 => (a, b),
-        _ => return Err(input_error(format!("--poles {:?}: expected A..B with 1 <= A <= B <= 20", s.poles))),
+        _ => {
+            return Err(input_error(format!(
+                "--poles {:?}: expected A..B with 1 <= A <= B <= 20",
+                s.poles
+            )))
+        }
     };
     let val = p.val.clone().unwrap_or_else(|| p.est.clone());
     let opts = SweepOptions {

@@ -96,7 +96,10 @@ struct B3Args {
 fn pair(s: &str, what: &str) -> Result<[f64; 2]> {
     let bad = || input_error(format!("--{what} {s:?}: expected two numbers A,B"));
     let (a, b) = s.split_once(',').ok_or_else(bad)?;
-    Ok([a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?])
+    Ok([
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ])
 }
 
 fn options(a: &SignalArgs) -> Result<InputOptions> {
@@ -173,7 +176,9 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
         Kind::B3(b) => {
-            let s = B3Preset::default().generate(&mut ChaCha8Rng::seed_from_u64(b.seed)).map_err(bad)?;
+            let s = B3Preset::default()
+                .generate(&mut ChaCha8Rng::seed_from_u64(b.seed))
+                .map_err(bad)?;
             write(&b.out, s.ts, &[("u", &s.u), ("u_applied", &s.u_applied)])?;
             summary(
                 b.common.json,
