@@ -17,6 +17,9 @@
 //! with `||A||^2`), where `sep` is the separation of the closed-loop Lyapunov (Stein) operator, estimated by a few
 //! steps of inverse iteration.
 
+// Dense numerical kernels index several arrays with the same loop variable.
+#![allow(clippy::needless_range_loop)]
+
 use super::schur::{ordered_schur, real_schur};
 use super::sylvester::SchurFactor;
 use crate::error::{LtiError, Result};
@@ -326,7 +329,7 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
         let (delta, _) = fac.lyap(&linalg::scale(&res, -1.0));
         let xn = linalg::symmetrize(&(&x + &delta));
         let (rn, reln) = care_residual(f, quad, q, &xn);
-        if !(reln < rel) {
+        if reln >= rel || reln.is_nan() {
             break;
         }
         steps += 1;
@@ -680,7 +683,7 @@ fn dare_refine(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat, x0: Mat) -> Result<(
         let Ok((rn, reln, gn)) = dare_residual(a, b, q, r, s, &xn) else {
             break;
         };
-        if !(reln < rel) {
+        if reln >= rel || reln.is_nan() {
             break;
         }
         steps += 1;

@@ -15,6 +15,9 @@
 //! The result satisfies `A = Z T Z^T` with `Z` orthogonal and `T` upper quasi-triangular with exact zeros below
 //! the 2x2 blocks.
 
+// Dense numerical kernels index several arrays with the same loop variable.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{LtiError, Result};
 use crate::linalg::Mat;
 use crate::C64;

@@ -6,6 +6,9 @@
 //! quasi-triangular form by reversing the index order. The Stein equation `A X A^T - X = C` is solved by the
 //! analogous recursion (Barraud 1977). Everything is `O(n^3)`.
 
+// Dense numerical kernels index several arrays with the same loop variable.
+#![allow(clippy::needless_range_loop)]
+
 use super::schur::{block_size, schur_sq, tiny_solve, Sq};
 use crate::error::{LtiError, Result};
 use crate::linalg::{self, Mat};
