@@ -30,7 +30,9 @@ fn bench(c: &mut Criterion) {
         step(&mut env, &mut agent, &mut rng);
     }
     let _ = env.plant().n_states();
-    c.bench_function("ddpg_env_step_with_update", |b| b.iter(|| step(&mut env, &mut agent, &mut rng)));
+    c.bench_function("ddpg_env_step_with_update", |b| {
+        b.iter(|| step(&mut env, &mut agent, &mut rng))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -30,7 +30,12 @@ pub struct AdamParams {
 
 impl Default for AdamParams {
     fn default() -> Self {
-        AdamParams { learning_rate: 1e-3, beta1: 0.9, beta2: 0.999, epsilon: 1e-8 }
+        AdamParams {
+            learning_rate: 1e-3,
+            beta1: 0.9,
+            beta2: 0.999,
+            epsilon: 1e-8,
+        }
     }
 }
 
@@ -38,7 +43,11 @@ impl AdamParams {
     /// Checks the ranges; `what` names the struct field in errors.
     pub fn validate(&self, what: &str) -> Result<()> {
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return Err(RlError::invalid(&format!("{what}.learning_rate"), self.learning_rate, "must be positive"));
+            return Err(RlError::invalid(
+                &format!("{what}.learning_rate"),
+                self.learning_rate,
+                "must be positive",
+            ));
         }
         for (n, b) in [("beta1", self.beta1), ("beta2", self.beta2)] {
             if !(0.0..1.0).contains(&b) {
@@ -46,7 +55,11 @@ impl AdamParams {
             }
         }
         if !(self.epsilon > 0.0) {
-            return Err(RlError::invalid(&format!("{what}.epsilon"), self.epsilon, "must be positive"));
+            return Err(RlError::invalid(
+                &format!("{what}.epsilon"),
+                self.epsilon,
+                "must be positive",
+            ));
         }
         Ok(())
     }
@@ -68,12 +81,22 @@ pub struct Adam {
 impl Adam {
     /// Zero moments for `n` parameters.
     pub fn new(params: AdamParams, n: usize) -> Self {
-        Adam { params, m: vec![0.0; n], v: vec![0.0; n], t: 0 }
+        Adam {
+            params,
+            m: vec![0.0; n],
+            v: vec![0.0; n],
+            t: 0,
+        }
     }
     /// One step: `p ← p − α m̂ / (√v̂ + ε)`.
     pub fn step(&mut self, p: &mut [f64], g: &[f64]) {
         self.t += 1;
-        let AdamParams { learning_rate: lr, beta1: b1, beta2: b2, epsilon: eps } = self.params;
+        let AdamParams {
+            learning_rate: lr,
+            beta1: b1,
+            beta2: b2,
+            epsilon: eps,
+        } = self.params;
         let c1 = 1.0 - b1.powi(self.t.min(i32::MAX as u64) as i32);
         let c2 = 1.0 - b2.powi(self.t.min(i32::MAX as u64) as i32);
         for i in 0..p.len() {

@@ -93,8 +93,14 @@ impl Default for DdpgParams {
             target_smooth: 5e-3,
             minibatch: 64,
             buffer_length: 1_000_000,
-            actor_optimizer: AdamParams { learning_rate: 5e-4, ..AdamParams::default() },
-            critic_optimizer: AdamParams { learning_rate: 1e-3, ..AdamParams::default() },
+            actor_optimizer: AdamParams {
+                learning_rate: 5e-4,
+                ..AdamParams::default()
+            },
+            critic_optimizer: AdamParams {
+                learning_rate: 1e-3,
+                ..AdamParams::default()
+            },
             gradient_threshold: 1.0,
             clip_mode: ClipMode::Global,
             l2_regularization: 0.0,
@@ -113,8 +119,14 @@ impl DdpgParams {
         DdpgParams {
             discount: 1.0,
             target_smooth: 1e-3,
-            actor_optimizer: AdamParams { learning_rate: 0.1, ..AdamParams::default() },
-            critic_optimizer: AdamParams { learning_rate: 0.1, ..AdamParams::default() },
+            actor_optimizer: AdamParams {
+                learning_rate: 0.1,
+                ..AdamParams::default()
+            },
+            critic_optimizer: AdamParams {
+                learning_rate: 0.1,
+                ..AdamParams::default()
+            },
             gradient_threshold: 1.0,
             clip_mode: ClipMode::PerTensor,
             l2_regularization: 1e-4,
@@ -124,12 +136,21 @@ impl DdpgParams {
     }
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        let bad = |f: &str, v: &dyn std::fmt::Display, why: &str| Err(RlError::invalid(&format!("DdpgParams.{f}"), v, why));
+        let bad =
+            |f: &str, v: &dyn std::fmt::Display, why: &str| Err(RlError::invalid(&format!("DdpgParams.{f}"), v, why));
         if self.actor_hidden.contains(&0) {
-            return bad("actor_hidden", &format!("{:?}", self.actor_hidden), "widths must be positive");
+            return bad(
+                "actor_hidden",
+                &format!("{:?}", self.actor_hidden),
+                "widths must be positive",
+            );
         }
         if self.critic_state_hidden.contains(&0) {
-            return bad("critic_state_hidden", &format!("{:?}", self.critic_state_hidden), "widths must be positive");
+            return bad(
+                "critic_state_hidden",
+                &format!("{:?}", self.critic_state_hidden),
+                "widths must be positive",
+            );
         }
         if self.critic_common == 0 {
             return bad("critic_common", &0, "must be positive");
@@ -149,7 +170,11 @@ impl DdpgParams {
         self.actor_optimizer.validate("DdpgParams.actor_optimizer")?;
         self.critic_optimizer.validate("DdpgParams.critic_optimizer")?;
         if !(self.gradient_threshold > 0.0) {
-            return bad("gradient_threshold", &self.gradient_threshold, "must be positive (inf for none)");
+            return bad(
+                "gradient_threshold",
+                &self.gradient_threshold,
+                "must be positive (inf for none)",
+            );
         }
         if !(self.l2_regularization >= 0.0 && self.l2_regularization.is_finite()) {
             return bad("l2_regularization", &self.l2_regularization, "must be non-negative");
@@ -213,7 +238,13 @@ fn critic_step(
 
 impl NetState {
     fn new(n: usize, layers: Vec<Dense>, opt: AdamParams) -> Self {
-        NetState { params: vec![0.0; n], target: vec![0.0; n], grad: vec![0.0; n], adam: Adam::new(opt, n), layers }
+        NetState {
+            params: vec![0.0; n],
+            target: vec![0.0; n],
+            grad: vec![0.0; n],
+            adam: Adam::new(opt, n),
+            layers,
+        }
     }
     fn finish_step(&mut self, l2: f64, threshold: f64, mode: ClipMode) {
         if l2 > 0.0 {
@@ -262,7 +293,11 @@ impl Agent {
     pub fn new<R: Rng + ?Sized>(params: DdpgParams, n_obs: usize, n_act: usize, rng: &mut R) -> Result<Self> {
         params.validate()?;
         if n_obs == 0 || n_act == 0 {
-            return Err(RlError::invalid("Agent dimensions", format!("{n_obs}x{n_act}"), "must be positive"));
+            return Err(RlError::invalid(
+                "Agent dimensions",
+                format!("{n_obs}x{n_act}"),
+                "must be positive",
+            ));
         }
         let b = params.minibatch;
         let mut sizes = vec![n_obs];
@@ -272,7 +307,11 @@ impl Agent {
         acts.push(params.actor_output);
         let actor_net = Mlp::new(&sizes, &acts, 0, b);
         let critic_net = Critic::new(n_obs, n_act, &params.critic_state_hidden, params.critic_common, b);
-        let mut actor = NetState::new(actor_net.n_params(), actor_net.layers().to_vec(), params.actor_optimizer);
+        let mut actor = NetState::new(
+            actor_net.n_params(),
+            actor_net.layers().to_vec(),
+            params.actor_optimizer,
+        );
         let mut critic = NetState::new(critic_net.n_params(), critic_net.layers(), params.critic_optimizer);
         actor_net.init(&mut actor.params, rng);
         critic_net.init(&mut critic.params, rng);
@@ -349,7 +388,12 @@ impl Agent {
     }
     /// Checksum of the online and target weights of every network.
     pub fn checksum(&self) -> u64 {
-        let mut parts: Vec<&[f64]> = vec![&self.actor.params, &self.actor.target, &self.critic.params, &self.critic.target];
+        let mut parts: Vec<&[f64]> = vec![
+            &self.actor.params,
+            &self.actor.target,
+            &self.critic.params,
+            &self.critic.target,
+        ];
         if let Some(c2) = &self.critic2 {
             parts.push(&c2.params);
             parts.push(&c2.target);
@@ -371,12 +415,17 @@ impl Agent {
         let a2 = self.actor_net.forward(&self.actor.target, &self.batch.next_obs, b);
         self.a2.copy_from_slice(a2);
         if td3 {
-            let gn = GaussianNoise { std_dev: p.td3.target_noise_std, clip: p.td3.target_noise_clip };
+            let gn = GaussianNoise {
+                std_dev: p.td3.target_noise_std,
+                clip: p.td3.target_noise_clip,
+            };
             for a in &mut self.a2 {
                 *a += gn.sample(rng);
             }
         }
-        let q = self.critic_net.forward(&self.critic.target, &self.batch.next_obs, &self.a2, b);
+        let q = self
+            .critic_net
+            .forward(&self.critic.target, &self.batch.next_obs, &self.a2, b);
         self.y.copy_from_slice(q);
         if let (Some(net), Some(st)) = (self.critic2_net.as_mut(), self.critic2.as_ref()) {
             let q2 = net.forward(&st.target, &self.batch.next_obs, &self.a2, b);
@@ -389,8 +438,16 @@ impl Agent {
         }
         // Critic(s).
         let (l2, thr, mode) = (p.l2_regularization, p.gradient_threshold, p.clip_mode);
-        let critic_loss =
-            critic_step(&mut self.critic_net, &mut self.critic, &self.batch, &self.y, &mut self.dq, l2, thr, mode);
+        let critic_loss = critic_step(
+            &mut self.critic_net,
+            &mut self.critic,
+            &self.batch,
+            &self.y,
+            &mut self.dq,
+            l2,
+            thr,
+            mode,
+        );
         if let (Some(net), Some(st)) = (self.critic2_net.as_mut(), self.critic2.as_mut()) {
             critic_step(net, st, &self.batch, &self.y, &mut self.dq, l2, thr, mode);
         }
@@ -403,7 +460,10 @@ impl Agent {
         } else {
             None
         };
-        Some(UpdateStats { critic_loss, actor_loss })
+        Some(UpdateStats {
+            critic_loss,
+            actor_loss,
+        })
     }
 
     fn actor_step(&mut self, na: usize) -> f64 {
@@ -411,13 +471,17 @@ impl Agent {
         let b = p.minibatch;
         let mu = self.actor_net.forward(&self.actor.params, &self.batch.obs, b);
         self.amu[..b * na].copy_from_slice(mu);
-        let q = self.critic_net.forward(&self.critic.params, &self.batch.obs, &self.amu, b);
+        let q = self
+            .critic_net
+            .forward(&self.critic.params, &self.batch.obs, &self.amu, b);
         let loss = -q.iter().sum::<f64>() / b as f64;
         self.dq.iter_mut().for_each(|d| *d = -1.0 / b as f64);
-        self.critic_net.backward(&self.critic.params, &self.dq, b, None, Some(&mut self.da));
+        self.critic_net
+            .backward(&self.critic.params, &self.dq, b, None, Some(&mut self.da));
         let st = &mut self.actor;
         st.grad.iter_mut().for_each(|g| *g = 0.0);
-        self.actor_net.backward(&st.params, &self.da, b, Some(&mut st.grad), None);
+        self.actor_net
+            .backward(&st.params, &self.da, b, Some(&mut st.grad), None);
         st.finish_step(p.l2_regularization, p.gradient_threshold, p.clip_mode);
         loss
     }

@@ -88,7 +88,18 @@ impl Default for RewardParams {
     /// Defaults that make learning succeed on tf21_sys and tf71 (docs/parts/validation-rl.md): the error term
     /// dominates, the rate term is mild, the integral term is capped at 1 per step.
     fn default() -> Self {
-        RewardParams { a: 0.1, b: 2.0, c: 1.0, d: 10.0, e_bonus: 0.1, f: 150.0, g: -50.0, h: 2e-3, k: 1.0, penalty: 100.0 }
+        RewardParams {
+            a: 0.1,
+            b: 2.0,
+            c: 1.0,
+            d: 10.0,
+            e_bonus: 0.1,
+            f: 150.0,
+            g: -50.0,
+            h: 2e-3,
+            k: 1.0,
+            penalty: 100.0,
+        }
     }
 }
 
@@ -115,7 +126,11 @@ impl RewardParams {
             ("penalty", self.penalty),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(RlError::invalid(&format!("RewardParams.{n}"), v, "must be finite and non-negative"));
+                return Err(RlError::invalid(
+                    &format!("RewardParams.{n}"),
+                    v,
+                    "must be finite and non-negative",
+                ));
             }
         }
         if !(self.f.is_finite() && self.g.is_finite() && self.g < self.f) {
@@ -184,31 +199,57 @@ impl EnvParams {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(RlError::invalid(&format!("EnvParams.{n}"), v, "must be positive and finite"))
+                Err(RlError::invalid(
+                    &format!("EnvParams.{n}"),
+                    v,
+                    "must be positive and finite",
+                ))
             }
         };
         pos("sample_time", self.sample_time)?;
         pos("final_time", self.final_time)?;
         if self.final_time < self.sample_time {
-            return Err(RlError::invalid("EnvParams.final_time", self.final_time, "must be at least sample_time"));
+            return Err(RlError::invalid(
+                "EnvParams.final_time",
+                self.final_time,
+                "must be at least sample_time",
+            ));
         }
-        if !(self.reference_min.is_finite() && self.reference_max.is_finite() && self.reference_min < self.reference_max)
+        if !(self.reference_min.is_finite()
+            && self.reference_max.is_finite()
+            && self.reference_min < self.reference_max)
         {
-            return Err(RlError::invalid("EnvParams.reference_min", self.reference_min, "needs reference_min < reference_max"));
+            return Err(RlError::invalid(
+                "EnvParams.reference_min",
+                self.reference_min,
+                "needs reference_min < reference_max",
+            ));
         }
         if !(self.output_gain.is_finite() && self.output_gain != 0.0) {
-            return Err(RlError::invalid("EnvParams.output_gain", self.output_gain, "must be finite and non-zero"));
+            return Err(RlError::invalid(
+                "EnvParams.output_gain",
+                self.output_gain,
+                "must be finite and non-zero",
+            ));
         }
         if !(self.y_min < self.y_max) {
             return Err(RlError::invalid("EnvParams.y_min", self.y_min, "needs y_min < y_max"));
         }
         pos("action_scale", self.action_scale)?;
         if !(self.u_min < self.u_max && self.u_min.is_finite() && self.u_max.is_finite()) {
-            return Err(RlError::invalid("EnvParams.u_min", self.u_min, "needs finite u_min < u_max"));
+            return Err(RlError::invalid(
+                "EnvParams.u_min",
+                self.u_min,
+                "needs finite u_min < u_max",
+            ));
         }
         for (i, s) in self.obs_scale.iter().enumerate() {
             if !(s.is_finite() && *s > 0.0) {
-                return Err(RlError::invalid(&format!("EnvParams.obs_scale[{i}]"), s, "must be positive"));
+                return Err(RlError::invalid(
+                    &format!("EnvParams.obs_scale[{i}]"),
+                    s,
+                    "must be positive",
+                ));
             }
         }
         self.reward.validate()
@@ -242,7 +283,11 @@ impl<P: Plant> ThesisEnv<P> {
             return Err(RlError::dim("plant inputs", 1, plant.n_inputs()));
         }
         if params.output_index >= plant.n_outputs() {
-            return Err(RlError::invalid("EnvParams.output_index", params.output_index, "no such plant output"));
+            return Err(RlError::invalid(
+                "EnvParams.output_index",
+                params.output_index,
+                "no such plant output",
+            ));
         }
         let max_steps = params.max_steps();
         Ok(ThesisEnv {
@@ -289,7 +334,10 @@ impl<P: Plant> ThesisEnv<P> {
     /// Starts an episode at a given reference (deterministic evaluation).
     pub fn reset_to(&mut self, reference: f64, obs: &mut [f64]) -> Result<()> {
         if !reference.is_finite() {
-            return Err(RlError::NonFinite { what: "reference".into(), value: reference });
+            return Err(RlError::NonFinite {
+                what: "reference".into(),
+                value: reference,
+            });
         }
         if obs.len() != 3 {
             return Err(RlError::dim("observation", 3, obs.len()));
@@ -337,7 +385,10 @@ impl<P: Plant> Env for ThesisEnv<P> {
             return Err(RlError::dim("action", 1, action.len()));
         }
         if !action[0].is_finite() {
-            return Err(RlError::NonFinite { what: "action".into(), value: action[0] });
+            return Err(RlError::NonFinite {
+                what: "action".into(),
+                value: action[0],
+            });
         }
         let ts = self.params.sample_time;
         self.u = self.voltage_of(action[0]);
@@ -346,7 +397,10 @@ impl<P: Plant> Env for ThesisEnv<P> {
         let y_prev = self.y;
         self.y = self.y_buf[self.params.output_index] * self.params.output_gain;
         if !self.y.is_finite() {
-            return Err(RlError::NonFinite { what: "plant output".into(), value: self.y });
+            return Err(RlError::NonFinite {
+                what: "plant output".into(),
+                value: self.y,
+            });
         }
         let e = self.reference - self.y;
         self.int_e += e * ts;
@@ -357,12 +411,16 @@ impl<P: Plant> Env for ThesisEnv<P> {
         let terminated = self.y < self.params.y_min || self.y > self.params.y_max;
         let truncated = !terminated && self.steps >= self.max_steps;
         self.observe(obs);
-        Ok(StepResult { reward, terminated, truncated })
+        Ok(StepResult {
+            reward,
+            terminated,
+            truncated,
+        })
     }
 }
 
 /// Any plant behind a box, as a [`Plant`] (so one environment type holds whichever plant a command line chose).
-pub struct BoxedPlant(pub Box<dyn Plant + Send>);
+pub struct BoxedPlant(pub Box<dyn Plant>);
 
 impl std::fmt::Debug for BoxedPlant {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -59,15 +59,26 @@ pub enum RlError {
 impl RlError {
     /// Shorthand for [`RlError::InvalidParameter`].
     pub fn invalid(field: &str, value: impl std::fmt::Display, reason: &str) -> Self {
-        RlError::InvalidParameter { field: field.into(), value: value.to_string(), reason: reason.into() }
+        RlError::InvalidParameter {
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
     }
     /// Shorthand for [`RlError::DimensionMismatch`].
     pub fn dim(what: &str, expected: usize, found: usize) -> Self {
-        RlError::DimensionMismatch { what: what.into(), expected, found }
+        RlError::DimensionMismatch {
+            what: what.into(),
+            expected,
+            found,
+        }
     }
     /// Shorthand for [`RlError::Io`].
     pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
-        RlError::Io { path: path.display().to_string(), source }
+        RlError::Io {
+            path: path.display().to_string(),
+            source,
+        }
     }
 }
 

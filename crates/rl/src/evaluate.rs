@@ -39,19 +39,30 @@ impl Policy {
         let p = agent.params();
         let mut activations = vec![p.actor_activation; p.actor_hidden.len()];
         activations.push(p.actor_output);
-        Policy { sizes, activations, params: agent.actor.params.clone() }
+        Policy {
+            sizes,
+            activations,
+            params: agent.actor.params.clone(),
+        }
     }
     /// Checks structure and weights.
     pub fn validate(&self) -> Result<()> {
         if self.sizes.len() < 2 || self.activations.len() + 1 != self.sizes.len() || self.sizes.contains(&0) {
-            return Err(RlError::invalid("Policy.sizes", format!("{:?}", self.sizes), "needs positive widths, one activation per layer"));
+            return Err(RlError::invalid(
+                "Policy.sizes",
+                format!("{:?}", self.sizes),
+                "needs positive widths, one activation per layer",
+            ));
         }
         let n: usize = self.sizes.windows(2).map(|w| w[1] * (w[0] + 1)).sum();
         if self.params.len() != n {
             return Err(RlError::dim("Policy.params", n, self.params.len()));
         }
         if let Some(v) = self.params.iter().find(|v| !v.is_finite()) {
-            return Err(RlError::NonFinite { what: "Policy.params".into(), value: *v });
+            return Err(RlError::NonFinite {
+                what: "Policy.params".into(),
+                value: *v,
+            });
         }
         Ok(())
     }
@@ -86,7 +97,14 @@ impl PolicyRuntime {
         if net.n_in() != 3 || net.n_out() != 1 {
             return Err(RlError::dim("policy inputs", 3, net.n_in()));
         }
-        Ok(PolicyRuntime { policy, net, env, int_e: 0.0, first: true, obs: [0.0; 3] })
+        Ok(PolicyRuntime {
+            policy,
+            net,
+            env,
+            int_e: 0.0,
+            first: true,
+            obs: [0.0; 3],
+        })
     }
     /// Clears the integrated error.
     pub fn reset(&mut self) {
@@ -204,12 +222,21 @@ pub fn rollout<P: Plant>(env: &mut ThesisEnv<P>, policy: &Policy, reference: f64
             break;
         }
     }
-    Ok(Trajectory { sample_time: env.params().sample_time, reference, y, u, terminated, horizon })
+    Ok(Trajectory {
+        sample_time: env.params().sample_time,
+        reference,
+        y,
+        u,
+        terminated,
+        horizon,
+    })
 }
 
 /// `n` references drawn uniformly from the environment's range (the evaluation set of the acceptance check).
 pub fn references<R: Rng + ?Sized>(params: &EnvParams, n: usize, rng: &mut R) -> Vec<f64> {
-    (0..n).map(|_| rng.random_range(params.reference_min..params.reference_max)).collect()
+    (0..n)
+        .map(|_| rng.random_range(params.reference_min..params.reference_max))
+        .collect()
 }
 
 /// Summary over several rollouts.
@@ -244,7 +271,11 @@ pub fn summarize(ms: &[Metrics]) -> Summary {
         max_steady_state_error_pct: ms.iter().map(|m| m.steady_state_error_pct).fold(0.0, f64::max),
         mean_iae: ms.iter().map(|m| m.iae).sum::<f64>() / n,
         mean_overshoot_pct: ms.iter().map(|m| m.overshoot_pct).sum::<f64>() / n,
-        mean_settling_time: if settled.is_empty() { f64::NAN } else { settled.iter().sum::<f64>() / settled.len() as f64 },
+        mean_settling_time: if settled.is_empty() {
+            f64::NAN
+        } else {
+            settled.iter().sum::<f64>() / settled.len() as f64
+        },
         settled: settled.len(),
     }
 }

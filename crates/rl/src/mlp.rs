@@ -168,17 +168,30 @@ impl Mlp {
     /// A network with layer widths `sizes` (input first) and one activation per layer, whose parameters start at
     /// `offset` of the flat vector, with buffers for batches of up to `max_batch` rows.
     pub fn new(sizes: &[usize], acts: &[Activation], offset: usize, max_batch: usize) -> Self {
-        assert!(sizes.len() >= 2 && acts.len() == sizes.len() - 1, "Mlp::new: one activation per layer");
+        assert!(
+            sizes.len() >= 2 && acts.len() == sizes.len() - 1,
+            "Mlp::new: one activation per layer"
+        );
         let mut layers = Vec::with_capacity(acts.len());
         let mut off = offset;
         for l in 0..acts.len() {
-            let d = Dense { n_in: sizes[l], n_out: sizes[l + 1], offset: off };
+            let d = Dense {
+                n_in: sizes[l],
+                n_out: sizes[l + 1],
+                offset: off,
+            };
             off += d.n_params();
             layers.push(d);
         }
         let outs: Vec<Vec<f64>> = sizes.iter().map(|&n| vec![0.0; n * max_batch]).collect();
         let deltas = outs.clone();
-        Mlp { layers, acts: acts.to_vec(), max_batch, outs, deltas }
+        Mlp {
+            layers,
+            acts: acts.to_vec(),
+            max_batch,
+            outs,
+            deltas,
+        }
     }
     /// The layers (for per-tensor gradient clipping and introspection).
     pub fn layers(&self) -> &[Dense] {
@@ -227,7 +240,14 @@ impl Mlp {
     }
     /// Backward pass for the last forward pass, given `dout = ∂L/∂output`; accumulates parameter gradients into
     /// `g` (when given) and writes `∂L/∂input` into `dx` (when given).
-    pub fn backward(&mut self, p: &[f64], dout: &[f64], batch: usize, mut g: Option<&mut [f64]>, dx: Option<&mut [f64]>) {
+    pub fn backward(
+        &mut self,
+        p: &[f64],
+        dout: &[f64],
+        batch: usize,
+        mut g: Option<&mut [f64]>,
+        dx: Option<&mut [f64]>,
+    ) {
         let nl = self.layers.len();
         let no = self.n_out() * batch;
         self.deltas[nl][..no].copy_from_slice(&dout[..no]);
@@ -274,8 +294,20 @@ impl Critic {
         acts.push(Activation::Identity);
         let state = Mlp::new(&sizes, &acts, 0, max_batch);
         let action = Mlp::new(&[n_act, common], &[Activation::Identity], state.n_params(), max_batch);
-        let head = Mlp::new(&[common, 1], &[Activation::Identity], state.n_params() + action.n_params(), max_batch);
-        Critic { state, action, head, common, h: vec![0.0; common * max_batch], dh: vec![0.0; common * max_batch] }
+        let head = Mlp::new(
+            &[common, 1],
+            &[Activation::Identity],
+            state.n_params() + action.n_params(),
+            max_batch,
+        );
+        Critic {
+            state,
+            action,
+            head,
+            common,
+            h: vec![0.0; common * max_batch],
+            dh: vec![0.0; common * max_batch],
+        }
     }
     /// Number of parameters.
     pub fn n_params(&self) -> usize {
@@ -283,7 +315,13 @@ impl Critic {
     }
     /// Every dense layer, in parameter order.
     pub fn layers(&self) -> Vec<Dense> {
-        self.state.layers().iter().chain(self.action.layers()).chain(self.head.layers()).copied().collect()
+        self.state
+            .layers()
+            .iter()
+            .chain(self.action.layers())
+            .chain(self.head.layers())
+            .copied()
+            .collect()
     }
     /// Observation width.
     pub fn n_obs(&self) -> usize {
@@ -314,7 +352,8 @@ impl Critic {
     /// given) and writes `∂L/∂a` into `da` (when given).
     pub fn backward(&mut self, p: &[f64], dq: &[f64], batch: usize, mut g: Option<&mut [f64]>, da: Option<&mut [f64]>) {
         let n = self.common * batch;
-        self.head.backward(p, dq, batch, g.as_deref_mut(), Some(&mut self.dh[..n]));
+        self.head
+            .backward(p, dq, batch, g.as_deref_mut(), Some(&mut self.dh[..n]));
         for (d, &h) in self.dh[..n].iter_mut().zip(&self.h[..n]) {
             if h <= 0.0 {
                 *d = 0.0;

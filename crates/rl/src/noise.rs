@@ -94,7 +94,11 @@ impl OuNoise {
     /// Noise at its initial value 0.
     pub fn new(params: OuParams, n: usize) -> Result<Self> {
         params.validate()?;
-        Ok(OuNoise { params, x: vec![0.0; n], std_dev: params.std_dev })
+        Ok(OuNoise {
+            params,
+            x: vec![0.0; n],
+            std_dev: params.std_dev,
+        })
     }
     /// Back to the initial value (σ keeps its decayed value, as in MATLAB across episodes).
     pub fn reset(&mut self) {

@@ -59,7 +59,11 @@ impl ReplayBuffer {
     /// only ever holds 10⁴ transitions costs 10⁴ rows).
     pub fn new(capacity: usize, n_obs: usize, n_act: usize) -> Result<Self> {
         if capacity == 0 {
-            return Err(RlError::invalid("ReplayBuffer.capacity", capacity, "must be at least 1"));
+            return Err(RlError::invalid(
+                "ReplayBuffer.capacity",
+                capacity,
+                "must be at least 1",
+            ));
         }
         Ok(ReplayBuffer {
             capacity,
@@ -140,7 +144,13 @@ impl ReplayBuffer {
         [&self.obs, &self.act, &self.rew, &self.next_obs, &self.terminal]
     }
     /// Rebuilds a buffer from [`ReplayBuffer::arrays`] and its head.
-    pub fn from_arrays(capacity: usize, n_obs: usize, n_act: usize, head: usize, arrays: [Vec<f64>; 5]) -> Result<Self> {
+    pub fn from_arrays(
+        capacity: usize,
+        n_obs: usize,
+        n_act: usize,
+        head: usize,
+        arrays: [Vec<f64>; 5],
+    ) -> Result<Self> {
         let [obs, act, rew, next_obs, terminal] = arrays;
         let n = rew.len();
         if n > capacity
@@ -151,7 +161,11 @@ impl ReplayBuffer {
             || head > n
             || (n < capacity && head != n)
         {
-            return Err(RlError::invalid("ReplayBuffer arrays", n, "inconsistent lengths or head"));
+            return Err(RlError::invalid(
+                "ReplayBuffer arrays",
+                n,
+                "inconsistent lengths or head",
+            ));
         }
         Ok(ReplayBuffer {
             capacity,

@@ -28,7 +28,11 @@ pub struct Td3Params {
 
 impl Default for Td3Params {
     fn default() -> Self {
-        Td3Params { policy_delay: 2, target_noise_std: 0.2, target_noise_clip: 0.5 }
+        Td3Params {
+            policy_delay: 2,
+            target_noise_std: 0.2,
+            target_noise_clip: 0.5,
+        }
     }
 }
 
@@ -36,13 +40,25 @@ impl Td3Params {
     /// Checks the ranges.
     pub fn validate(&self) -> Result<()> {
         if self.policy_delay == 0 {
-            return Err(RlError::invalid("Td3Params.policy_delay", self.policy_delay, "must be at least 1"));
+            return Err(RlError::invalid(
+                "Td3Params.policy_delay",
+                self.policy_delay,
+                "must be at least 1",
+            ));
         }
         if !(self.target_noise_std >= 0.0 && self.target_noise_std.is_finite()) {
-            return Err(RlError::invalid("Td3Params.target_noise_std", self.target_noise_std, "must be non-negative"));
+            return Err(RlError::invalid(
+                "Td3Params.target_noise_std",
+                self.target_noise_std,
+                "must be non-negative",
+            ));
         }
         if !(self.target_noise_clip >= 0.0) {
-            return Err(RlError::invalid("Td3Params.target_noise_clip", self.target_noise_clip, "must be non-negative"));
+            return Err(RlError::invalid(
+                "Td3Params.target_noise_clip",
+                self.target_noise_clip,
+                "must be non-negative",
+            ));
         }
         Ok(())
     }

@@ -49,7 +49,12 @@ pub struct TrainParams {
 
 impl Default for TrainParams {
     fn default() -> Self {
-        TrainParams { max_episodes: 5000, window: 20, stop_average_reward: Some(8000.0), checkpoint_every: 10 }
+        TrainParams {
+            max_episodes: 5000,
+            window: 20,
+            stop_average_reward: Some(8000.0),
+            checkpoint_every: 10,
+        }
     }
 }
 
@@ -193,7 +198,8 @@ impl<E: Env> Trainer<E> {
         for _ in 0..self.env.max_steps() {
             self.agent.explore(&self.obs, &mut self.rng, &mut self.act);
             let st = self.env.step(&self.act, &mut self.obs2)?;
-            self.agent.remember(&self.obs, &self.act, st.reward, &self.obs2, st.terminated);
+            self.agent
+                .remember(&self.obs, &self.act, st.reward, &self.obs2, st.terminated);
             if let Some(u) = self.agent.update(&mut self.rng) {
                 loss_sum += u.critic_loss;
                 n_loss += 1;
@@ -208,7 +214,10 @@ impl<E: Env> Trainer<E> {
             }
         }
         if !reward.is_finite() {
-            return Err(RlError::NonFinite { what: format!("reward of episode {}", self.log.len() + 1), value: reward });
+            return Err(RlError::NonFinite {
+                what: format!("reward of episode {}", self.log.len() + 1),
+                value: reward,
+            });
         }
         let w = self.params.window;
         let start = self.log.len().saturating_sub(w - 1);
@@ -300,8 +309,10 @@ impl<E: Env> Trainer<E> {
 
     /// Writes `policy.json` atomically.
     pub fn write_policy(&self, path: &Path) -> Result<()> {
-        let s = serde_json::to_vec_pretty(&self.policy())
-            .map_err(|e| RlError::Checkpoint { path: path.display().to_string(), reason: e.to_string() })?;
+        let s = serde_json::to_vec_pretty(&self.policy()).map_err(|e| RlError::Checkpoint {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
         write_atomic(path, &s)
     }
 
@@ -315,12 +326,20 @@ impl<E: Env> Trainer<E> {
             nets.push(("critic2", c2));
         }
         for (n, st) in &nets {
-            for (k, v) in [("params", &st.params), ("target", &st.target), ("m", &st.adam.m), ("v", &st.adam.v)] {
+            for (k, v) in [
+                ("params", &st.params),
+                ("target", &st.target),
+                ("m", &st.adam.m),
+                ("v", &st.adam.v),
+            ] {
                 names.push(format!("{n}.{k}"));
                 arrays.push(v);
             }
         }
-        for (k, v) in ["obs", "act", "rew", "next_obs", "terminal"].iter().zip(a.buffer.arrays()) {
+        for (k, v) in ["obs", "act", "rew", "next_obs", "terminal"]
+            .iter()
+            .zip(a.buffer.arrays())
+        {
             names.push(format!("buffer.{k}"));
             arrays.push(v);
         }
@@ -342,8 +361,10 @@ impl<E: Env> Trainer<E> {
             log: self.log.clone(),
             arrays: names,
         };
-        let hj = serde_json::to_vec(&header)
-            .map_err(|e| RlError::Checkpoint { path: path.display().to_string(), reason: e.to_string() })?;
+        let hj = serde_json::to_vec(&header).map_err(|e| RlError::Checkpoint {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
         let total: usize = arrays.iter().map(|v| 8 + 8 * v.len()).sum::<usize>() + 16 + hj.len();
         let mut bytes = Vec::with_capacity(total);
         bytes.extend_from_slice(&(hj.len() as u64).to_le_bytes());
@@ -361,9 +382,14 @@ impl<E: Env> Trainer<E> {
     /// Continues a run from its checkpoint; `env` must be the environment the run was started with.
     /// `params` replaces the training options (for example a larger `max_episodes`); `None` keeps them.
     pub fn resume(env: E, path: &Path, params: Option<TrainParams>) -> Result<Self> {
-        let err = |reason: String| RlError::Checkpoint { path: path.display().to_string(), reason };
+        let err = |reason: String| RlError::Checkpoint {
+            path: path.display().to_string(),
+            reason,
+        };
         let mut bytes = Vec::new();
-        File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map_err(|e| RlError::io(path, e))?;
+        File::open(path)
+            .and_then(|mut f| f.read_to_end(&mut bytes))
+            .map_err(|e| RlError::io(path, e))?;
         let mut pos = 0usize;
         let take_u64 = |pos: &mut usize| -> Result<u64> {
             let s = bytes.get(*pos..*pos + 8).ok_or_else(|| err("truncated file".into()))?;
@@ -393,15 +419,33 @@ impl<E: Env> Trainer<E> {
         let mut arrays = Vec::with_capacity(n_arrays);
         for _ in 0..n_arrays {
             let n = take_u64(&mut pos)? as usize;
-            let s = bytes.get(pos..pos + 8 * n).ok_or_else(|| err("truncated array".into()))?;
-            arrays.push(s.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect::<Vec<f64>>());
+            let s = bytes
+                .get(pos..pos + 8 * n)
+                .ok_or_else(|| err("truncated array".into()))?;
+            arrays.push(
+                s.chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+                    .collect::<Vec<f64>>(),
+            );
             pos += 8 * n;
         }
-        let seed: [u8; 32] = header.rng_seed.as_slice().try_into().map_err(|_| err("rng seed length".into()))?;
-        let word_pos: u128 = header.rng_word_pos.parse().map_err(|_| err("rng word position".into()))?;
+        let seed: [u8; 32] = header
+            .rng_seed
+            .as_slice()
+            .try_into()
+            .map_err(|_| err("rng seed length".into()))?;
+        let word_pos: u128 = header
+            .rng_word_pos
+            .parse()
+            .map_err(|_| err("rng word position".into()))?;
         // Rebuild the agent with its structure, then overwrite its state.
         let mut scratch_rng = ChaCha8Rng::seed_from_u64(0);
-        let mut agent = Agent::new(header.agent_params.clone(), header.n_obs, header.n_act, &mut scratch_rng)?;
+        let mut agent = Agent::new(
+            header.agent_params.clone(),
+            header.n_obs,
+            header.n_act,
+            &mut scratch_rng,
+        )?;
         let mut it = arrays.into_iter();
         let mut next = |name: &str, len: Option<usize>| -> Result<Vec<f64>> {
             let v = it.next().ok_or_else(|| err(format!("missing array {name}")))?;
@@ -425,11 +469,27 @@ impl<E: Env> Trainer<E> {
             st.target = next("target", Some(n))?;
             let m = next("m", Some(n))?;
             let v = next("v", Some(n))?;
-            st.adam = Adam { params: st.adam.params, m, v, t };
+            st.adam = Adam {
+                params: st.adam.params,
+                m,
+                v,
+                t,
+            };
         }
-        let buf = [next("obs", None)?, next("act", None)?, next("rew", None)?, next("next_obs", None)?, next("terminal", None)?];
-        agent.buffer =
-            ReplayBuffer::from_arrays(header.buffer_capacity, header.n_obs, header.n_act, header.buffer_head, buf)?;
+        let buf = [
+            next("obs", None)?,
+            next("act", None)?,
+            next("rew", None)?,
+            next("next_obs", None)?,
+            next("terminal", None)?,
+        ];
+        agent.buffer = ReplayBuffer::from_arrays(
+            header.buffer_capacity,
+            header.n_obs,
+            header.n_act,
+            header.buffer_head,
+            buf,
+        )?;
         agent.noise = header.noise.clone();
         agent.updates = header.updates;
         let mut rng = ChaCha8Rng::from_seed(seed);
@@ -473,6 +533,10 @@ fn write_log(path: &Path, log: &[EpisodeRecord]) -> Result<()> {
 }
 
 fn append_log(path: &Path, r: &EpisodeRecord) -> Result<()> {
-    let mut f = std::fs::OpenOptions::new().append(true).create(true).open(path).map_err(|e| RlError::io(path, e))?;
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(|e| RlError::io(path, e))?;
     f.write_all(log_row(r).as_bytes()).map_err(|e| RlError::io(path, e))
 }

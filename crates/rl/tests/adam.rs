@@ -5,7 +5,12 @@ use cefas_rl::mlp::Dense;
 
 #[test]
 fn adam_matches_the_paper_recursion() {
-    let hp = AdamParams { learning_rate: 0.01, beta1: 0.9, beta2: 0.999, epsilon: 1e-8 };
+    let hp = AdamParams {
+        learning_rate: 0.01,
+        beta1: 0.9,
+        beta2: 0.999,
+        epsilon: 1e-8,
+    };
     let mut adam = Adam::new(hp, 2);
     let mut p = vec![1.0, -0.5];
     let grads = [[0.3, -0.1], [0.2, 0.4], [-0.5, 0.0]];
@@ -32,7 +37,13 @@ fn adam_matches_the_paper_recursion() {
 
 #[test]
 fn adam_minimizes_a_quadratic() {
-    let mut adam = Adam::new(AdamParams { learning_rate: 0.05, ..AdamParams::default() }, 2);
+    let mut adam = Adam::new(
+        AdamParams {
+            learning_rate: 0.05,
+            ..AdamParams::default()
+        },
+        2,
+    );
     let mut p = vec![3.0, -2.0];
     for _ in 0..2000 {
         let g = [2.0 * (p[0] - 1.0), 20.0 * (p[1] + 0.5)];
@@ -43,7 +54,11 @@ fn adam_minimizes_a_quadratic() {
 
 #[test]
 fn clipping_per_tensor_and_global() {
-    let layers = [Dense { n_in: 2, n_out: 1, offset: 0 }];
+    let layers = [Dense {
+        n_in: 2,
+        n_out: 1,
+        offset: 0,
+    }];
     // weights [3, 4] (norm 5), bias [0.5]
     let mut g = vec![3.0, 4.0, 0.5];
     let total = clip_gradients(&mut g, &layers, 1.0, ClipMode::PerTensor);
@@ -62,6 +77,14 @@ fn clipping_per_tensor_and_global() {
 
 #[test]
 fn invalid_learning_rate_is_named() {
-    let e = AdamParams { learning_rate: -1.0, ..AdamParams::default() }.validate("DdpgParams.actor_optimizer").unwrap_err();
-    assert!(e.to_string().contains("DdpgParams.actor_optimizer.learning_rate"), "{e}");
+    let e = AdamParams {
+        learning_rate: -1.0,
+        ..AdamParams::default()
+    }
+    .validate("DdpgParams.actor_optimizer")
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("DdpgParams.actor_optimizer.learning_rate"),
+        "{e}"
+    );
 }

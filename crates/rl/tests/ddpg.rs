@@ -14,7 +14,13 @@ fn filled_agent(p: DdpgParams, seed: u64) -> (Agent, ChaCha8Rng) {
     let mut agent = Agent::new(p, 3, 1, &mut rng).unwrap();
     for i in 0..200 {
         let x = i as f64 * 0.01;
-        agent.remember(&[x, -x, 0.5 * x], &[x.sin()], x.cos(), &[x + 0.01, -x, 0.5 * x], i % 50 == 49);
+        agent.remember(
+            &[x, -x, 0.5 * x],
+            &[x.sin()],
+            x.cos(),
+            &[x + 0.01, -x, 0.5 * x],
+            i % 50 == 49,
+        );
     }
     (agent, rng)
 }
@@ -28,13 +34,26 @@ fn thesis_network_sizes() {
     assert_eq!(agent.critic.params.len(), 4 * 50 + 51 * 25 + 2 * 25 + 26);
     assert!(agent.critic2.is_none());
     let t = DdpgParams::thesis();
-    assert_eq!((t.discount, t.target_smooth, t.minibatch, t.buffer_length), (1.0, 1e-3, 64, 1_000_000));
-    assert_eq!((t.actor_optimizer.learning_rate, t.critic_optimizer.learning_rate, t.gradient_threshold), (0.1, 0.1, 1.0));
+    assert_eq!(
+        (t.discount, t.target_smooth, t.minibatch, t.buffer_length),
+        (1.0, 1e-3, 64, 1_000_000)
+    );
+    assert_eq!(
+        (
+            t.actor_optimizer.learning_rate,
+            t.critic_optimizer.learning_rate,
+            t.gradient_threshold
+        ),
+        (0.1, 0.1, 1.0)
+    );
 }
 
 #[test]
 fn targets_follow_by_soft_update() {
-    let p = DdpgParams { target_smooth: 0.1, ..DdpgParams::default() };
+    let p = DdpgParams {
+        target_smooth: 0.1,
+        ..DdpgParams::default()
+    };
     let (mut agent, mut rng) = filled_agent(p, 2);
     let before_actor = agent.actor.target.clone();
     let before_critic = agent.critic.target.clone();
@@ -52,7 +71,10 @@ fn targets_follow_by_soft_update() {
 
 #[test]
 fn td3_updates_actor_every_second_step() {
-    let p = DdpgParams { algorithm: Algorithm::Td3, ..DdpgParams::default() };
+    let p = DdpgParams {
+        algorithm: Algorithm::Td3,
+        ..DdpgParams::default()
+    };
     let (mut agent, mut rng) = filled_agent(p, 3);
     assert!(agent.critic2.is_some());
     let a0 = agent.actor.params.clone();
@@ -80,11 +102,41 @@ fn no_update_before_a_minibatch_is_stored() {
 fn invalid_parameters_name_the_field() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for (p, field) in [
-        (DdpgParams { minibatch: 0, ..DdpgParams::default() }, "DdpgParams.minibatch"),
-        (DdpgParams { discount: 1.5, ..DdpgParams::default() }, "DdpgParams.discount"),
-        (DdpgParams { target_smooth: 0.0, ..DdpgParams::default() }, "DdpgParams.target_smooth"),
-        (DdpgParams { buffer_length: 10, ..DdpgParams::default() }, "DdpgParams.buffer_length"),
-        (DdpgParams { critic_state_hidden: vec![0], ..DdpgParams::default() }, "DdpgParams.critic_state_hidden"),
+        (
+            DdpgParams {
+                minibatch: 0,
+                ..DdpgParams::default()
+            },
+            "DdpgParams.minibatch",
+        ),
+        (
+            DdpgParams {
+                discount: 1.5,
+                ..DdpgParams::default()
+            },
+            "DdpgParams.discount",
+        ),
+        (
+            DdpgParams {
+                target_smooth: 0.0,
+                ..DdpgParams::default()
+            },
+            "DdpgParams.target_smooth",
+        ),
+        (
+            DdpgParams {
+                buffer_length: 10,
+                ..DdpgParams::default()
+            },
+            "DdpgParams.buffer_length",
+        ),
+        (
+            DdpgParams {
+                critic_state_hidden: vec![0],
+                ..DdpgParams::default()
+            },
+            "DdpgParams.critic_state_hidden",
+        ),
     ] {
         let e = Agent::new(p, 3, 1, &mut rng).unwrap_err();
         assert!(e.to_string().contains(field), "{e}");
@@ -95,15 +147,26 @@ fn invalid_parameters_name_the_field() {
 fn tracking_error(env: &mut ThesisEnv<cefas_lti::SsPlant>, t: &Trainer<ThesisEnv<cefas_lti::SsPlant>>) -> f64 {
     let pol = t.policy();
     let refs = [25.0, 40.0, 55.0, 70.0];
-    refs.iter().map(|&r| metrics(&rollout(env, &pol, r).unwrap()).steady_state_error_pct).sum::<f64>() / 4.0
+    refs.iter()
+        .map(|&r| metrics(&rollout(env, &pol, r).unwrap()).steady_state_error_pct)
+        .sum::<f64>()
+        / 4.0
 }
 
 #[test]
 fn short_seeded_training_improves_tracking() {
-    let ep = EnvParams { final_time: 30.0, ..EnvParams::default() };
+    let ep = EnvParams {
+        final_time: 30.0,
+        ..EnvParams::default()
+    };
     let env = ThesisEnv::new(common_plants::tf21(), ep.clone()).unwrap();
     let mut eval_env = ThesisEnv::new(common_plants::tf21(), ep).unwrap();
-    let tp = TrainParams { max_episodes: 40, window: 5, stop_average_reward: None, checkpoint_every: 100 };
+    let tp = TrainParams {
+        max_episodes: 40,
+        window: 5,
+        stop_average_reward: None,
+        checkpoint_every: 100,
+    };
     let mut t = Trainer::new(env, DdpgParams::default(), tp, 3).unwrap();
     let before = tracking_error(&mut eval_env, &t);
     let first: f64 = t.log.iter().map(|r| r.reward).sum();

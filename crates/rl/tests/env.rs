@@ -8,7 +8,18 @@ use rand_chacha::ChaCha8Rng;
 
 #[test]
 fn reward_terms_of_eq_4_1() {
-    let r = RewardParams { a: 0.5, b: 3.0, c: 2.0, d: 1.0, e_bonus: 0.25, f: 150.0, g: -50.0, h: 0.01, k: 4.0, penalty: 100.0 };
+    let r = RewardParams {
+        a: 0.5,
+        b: 3.0,
+        c: 2.0,
+        d: 1.0,
+        e_bonus: 0.25,
+        f: 150.0,
+        g: -50.0,
+        h: 0.01,
+        k: 4.0,
+        penalty: 100.0,
+    };
     // slow, inside, small integral: -0.5*2 + 3 + 0.25 - 0.01*10
     assert!((r.reward(-2.0, 0.5, 40.0, 10.0) - (-1.0 + 3.0 + 0.25 - 0.1)).abs() < 1e-12);
     // fast: the rate penalty -c instead of the bonus
@@ -75,11 +86,23 @@ fn termination_when_pressure_leaves_bounds() {
 
 #[test]
 fn bad_parameters_are_named() {
-    let p = EnvParams { sample_time: -0.1, ..EnvParams::default() };
+    let p = EnvParams {
+        sample_time: -0.1,
+        ..EnvParams::default()
+    };
     let e = ThesisEnv::new(common_plants::tf21(), p).unwrap_err();
     assert!(e.to_string().contains("EnvParams.sample_time"), "{e}");
-    let p = EnvParams { reward: RewardParams { a: f64::NAN, ..RewardParams::default() }, ..EnvParams::default() };
-    assert!(ThesisEnv::new(common_plants::tf21(), p).unwrap_err().to_string().contains("RewardParams.a"));
+    let p = EnvParams {
+        reward: RewardParams {
+            a: f64::NAN,
+            ..RewardParams::default()
+        },
+        ..EnvParams::default()
+    };
+    assert!(ThesisEnv::new(common_plants::tf21(), p)
+        .unwrap_err()
+        .to_string()
+        .contains("RewardParams.a"));
     let mut env = ThesisEnv::new(common_plants::tf21(), EnvParams::default()).unwrap();
     let mut obs = [0.0; 3];
     env.reset_to(30.0, &mut obs).unwrap();

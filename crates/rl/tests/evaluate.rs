@@ -14,7 +14,14 @@ fn metrics_of_a_known_trajectory() {
     // 0, 5, 11, 10.5, 10, 10, ... at r = 10, Ts = 1, horizon 20
     let mut y = vec![0.0, 5.0, 11.0, 10.5];
     y.extend(std::iter::repeat_n(10.0, 17));
-    let tr = Trajectory { sample_time: 1.0, reference: 10.0, y, u: vec![0.0; 20], terminated: false, horizon: 20 };
+    let tr = Trajectory {
+        sample_time: 1.0,
+        reference: 10.0,
+        y,
+        u: vec![0.0; 20],
+        terminated: false,
+        horizon: 20,
+    };
     let m = metrics(&tr);
     assert!((m.iae - (5.0 + 1.0 + 0.5)).abs() < 1e-12);
     assert!((m.overshoot_pct - 10.0).abs() < 1e-12);
@@ -35,7 +42,9 @@ fn policy_runtime_reproduces_the_environment_rollout() {
     let agent = Agent::new(DdpgParams::default(), 3, 1, &mut rng).unwrap();
     let mut policy = Policy::from_agent(&agent);
     // a gain that keeps the loop in bounds: u ≈ 5 e_obs
-    policy.params = vec![0.0, 1.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0];
+    policy.params = vec![
+        0.0, 1.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0,
+    ];
     let ep = EnvParams::default();
     let mut env = ThesisEnv::new(common_plants::tf21(), ep.clone()).unwrap();
     let tr = rollout(&mut env, &policy, 42.0).unwrap();
@@ -58,5 +67,10 @@ fn policy_runtime_reproduces_the_environment_rollout() {
     let s = serde_json::to_string(&policy).unwrap();
     let back: Policy = serde_json::from_str(&s).unwrap();
     assert_eq!(back, policy);
-    assert!(Policy { params: vec![1.0], ..policy }.validate().is_err());
+    assert!(Policy {
+        params: vec![1.0],
+        ..policy
+    }
+    .validate()
+    .is_err());
 }

@@ -75,7 +75,12 @@ fn thesis_actor_gradients() {
 
 #[test]
 fn deep_mixed_network_gradients() {
-    check_mlp(&[3, 10, 6, 2], &[Activation::Relu, Activation::Tanh, Activation::Tanh], 3, 5);
+    check_mlp(
+        &[3, 10, 6, 2],
+        &[Activation::Relu, Activation::Tanh, Activation::Tanh],
+        3,
+        5,
+    );
 }
 
 #[test]
@@ -92,8 +97,9 @@ fn thesis_critic_parameter_and_action_gradients() {
     let s = rand_vec(&mut rng, 3 * batch);
     let a = rand_vec(&mut rng, batch);
     let c = rand_vec(&mut rng, batch);
-    let loss =
-        |net: &mut Critic, p: &[f64], a: &[f64]| -> f64 { net.forward(p, &s, a, batch).iter().zip(&c).map(|(q, c)| q * c).sum() };
+    let loss = |net: &mut Critic, p: &[f64], a: &[f64]| -> f64 {
+        net.forward(p, &s, a, batch).iter().zip(&c).map(|(q, c)| q * c).sum()
+    };
     loss(&mut net, &p, &a);
     let mut g = vec![0.0; p.len()];
     let mut da = vec![0.0; batch];
@@ -129,7 +135,11 @@ fn thesis_critic_parameter_and_action_gradients() {
 #[test]
 fn glorot_initialization_bounds_and_zero_bias() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let d = Dense { n_in: 50, n_out: 25, offset: 0 };
+    let d = Dense {
+        n_in: 50,
+        n_out: 25,
+        offset: 0,
+    };
     let mut p = vec![1.0; d.n_params()];
     d.init(&mut p, &mut rng);
     let lim = (6.0f64 / 75.0).sqrt();

@@ -25,12 +25,20 @@ fn ou_stationary_statistics_match_the_recursion() {
     let se_mean = (v_theory / (m as f64 * 0.015 / 1.985)).sqrt();
     assert!(mean.abs() < 4.0 * se_mean, "mean {mean} (se {se_mean})");
     assert!((var / v_theory - 1.0).abs() < 0.08, "variance {var} vs {v_theory}");
-    assert!((cov1 / var - 0.985).abs() < 2e-3, "lag-1 autocorrelation {}", cov1 / var);
+    assert!(
+        (cov1 / var - 0.985).abs() < 2e-3,
+        "lag-1 autocorrelation {}",
+        cov1 / var
+    );
 }
 
 #[test]
 fn ou_decay_and_reset() {
-    let p = OuParams { std_dev_decay: 0.5, std_dev_min: 0.01, ..OuParams::default() };
+    let p = OuParams {
+        std_dev_decay: 0.5,
+        std_dev_min: 0.01,
+        ..OuParams::default()
+    };
     let mut n = OuNoise::new(p, 2).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     for _ in 0..20 {
@@ -39,12 +47,22 @@ fn ou_decay_and_reset() {
     assert_eq!(n.std_dev, 0.01);
     n.reset();
     assert_eq!(n.x, vec![0.0, 0.0]);
-    assert!(OuNoise::new(OuParams { std_dev: -1.0, ..OuParams::default() }, 1).is_err());
+    assert!(OuNoise::new(
+        OuParams {
+            std_dev: -1.0,
+            ..OuParams::default()
+        },
+        1
+    )
+    .is_err());
 }
 
 #[test]
 fn gaussian_noise_std_and_clip() {
-    let g = GaussianNoise { std_dev: 0.2, clip: 0.5 };
+    let g = GaussianNoise {
+        std_dev: 0.2,
+        clip: 0.5,
+    };
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let xs: Vec<f64> = (0..200_000).map(|_| g.sample(&mut rng)).collect();
     assert!(xs.iter().all(|x| x.abs() <= 0.5));

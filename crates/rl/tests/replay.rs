@@ -15,7 +15,10 @@ fn ring_buffer_overwrites_the_oldest() {
     assert_eq!(b.len(), 3);
     // slots: 0 <- 3, 1 <- 4, 2 <- 2
     let (s, a, r, s2, t) = b.get(0);
-    assert_eq!((s, a, r, s2, t), (&[3.0, -3.0][..], &[30.0][..], 3.0, &[4.0, 0.0][..], false));
+    assert_eq!(
+        (s, a, r, s2, t),
+        (&[3.0, -3.0][..], &[30.0][..], 3.0, &[4.0, 0.0][..], false)
+    );
     assert!(b.get(1).4);
     assert_eq!(b.get(2).2, 2.0);
     assert_eq!(b.head(), 2);

@@ -7,12 +7,20 @@ use cefas_rl::train::{RunOptions, StopReason, TrainParams, Trainer};
 use cefas_rl::{DdpgParams, EnvParams, ThesisEnv};
 
 fn short_env() -> ThesisEnv<cefas_lti::SsPlant> {
-    let p = EnvParams { final_time: 10.0, ..EnvParams::default() };
+    let p = EnvParams {
+        final_time: 10.0,
+        ..EnvParams::default()
+    };
     ThesisEnv::new(common_plants::tf21(), p).unwrap()
 }
 
 fn params() -> TrainParams {
-    TrainParams { max_episodes: 6, window: 3, stop_average_reward: None, checkpoint_every: 2 }
+    TrainParams {
+        max_episodes: 6,
+        window: 3,
+        stop_average_reward: None,
+        checkpoint_every: 2,
+    }
 }
 
 #[test]
@@ -33,13 +41,20 @@ fn same_seed_same_networks() {
 #[test]
 fn killed_and_resumed_equals_uninterrupted() {
     for algo in [cefas_rl::Algorithm::Ddpg, cefas_rl::Algorithm::Td3] {
-        let ap = DdpgParams { algorithm: algo, ..DdpgParams::default() };
+        let ap = DdpgParams {
+            algorithm: algo,
+            ..DdpgParams::default()
+        };
         let mut full = Trainer::new(short_env(), ap.clone(), params(), 42).unwrap();
         let reason = full.train(&RunOptions::default()).unwrap();
         assert_eq!(reason, StopReason::MaxEpisodes);
 
         let dir = tempfile::tempdir().unwrap();
-        let opts = RunOptions { out_dir: Some(dir.path().to_path_buf()), progress: false, episode_budget: Some(3) };
+        let opts = RunOptions {
+            out_dir: Some(dir.path().to_path_buf()),
+            progress: false,
+            episode_budget: Some(3),
+        };
         let mut first = Trainer::new(short_env(), ap.clone(), params(), 42).unwrap();
         // "killed" after episode 3: the checkpoint on disk is the one of episode 2
         assert_eq!(first.train(&opts).unwrap(), StopReason::Budget);
@@ -47,7 +62,10 @@ fn killed_and_resumed_equals_uninterrupted() {
         let ck = dir.path().join("checkpoint.bin");
         let mut resumed = Trainer::resume(short_env(), &ck, None).unwrap();
         assert_eq!(resumed.log.len(), 2);
-        let opts = RunOptions { episode_budget: None, ..opts };
+        let opts = RunOptions {
+            episode_budget: None,
+            ..opts
+        };
         assert_eq!(resumed.train(&opts).unwrap(), StopReason::MaxEpisodes);
         assert_eq!(resumed.agent.checksum(), full.agent.checksum(), "{algo:?}");
         assert_eq!(resumed.log, full.log);
