@@ -1,15 +1,313 @@
-//! `cefas model` (being written).
+//! `cefas model actuator|actuator-reduced|rolling|line`: the plant models, their transfer functions and
+//! structure, every rolling quantity, the line's trim and linearization.
 
-use crate::common::CommonArgs;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use cefas_lti::{Ss, Tf};
+use cefas_plant::linearize::{linearize, trim};
+use cefas_plant::structure::{self, Structure};
+use cefas_plant::{Actuator, ActuatorModelKind, Line, PlantParams, RollingModel};
+use serde_json::{json, Value};
+
+use crate::common::{input_error, jc, jf, print_json, CommonArgs};
 
 /// Arguments of `cefas model`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    #[command(subcommand)]
+    what: What,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum What {
+    /// The 7-state actuator of script B.1: transfer functions, poles, zeros, ranks, PBH.
+    Actuator(ModelArgs),
+    /// The 5-state reduced actuator of script B.1.
+    ActuatorReduced(ModelArgs),
+    /// Every quantity of one hot-rolling pass (friction hill, forces, torque, power, pressures).
+    Rolling(RollingArgs),
+    /// The coupled line: trim at a target output and its Jacobian linearization.
+    Line(LineArgs),
+}
+
+/// Flags shared by the model subcommands.
+#[derive(Debug, clap::Args)]
+pub struct ModelArgs {
     #[command(flatten)]
     common: CommonArgs,
+    /// Plant parameter file (TOML: [rolling], [actuator], [line]); defaults are thesis tables 3.1 and 3.2.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+}
+
+/// Arguments of `cefas model rolling`.
+#[derive(Debug, clap::Args)]
+pub struct RollingArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Draft h_0 - h_f in metres.
+    #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
+    reduction: f64,
+    /// Points of the printed pressure profile over the contact arc.
+    #[arg(long, default_value_t = 11)]
+    profile_points: usize,
+}
+
+/// Arguments of `cefas model line`.
+#[derive(Debug, clap::Args)]
+pub struct LineArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Target output of the trim, in output units (MPa of mean pressure by default).
+    #[arg(long, default_value_t = 250.0, allow_negative_numbers = true)]
+    target: f64,
+}
+
+/// Loads the plant parameters from `--params` or `--config` (the same TOML form); errors exit with code 2.
+pub fn load_params(common: &CommonArgs, params: &Option<PathBuf>) -> anyhow::Result<PlantParams> {
+    let path = match (params, &common.config) {
+        (Some(_), Some(_)) => return Err(input_error("give either --params or --config, not both")),
+        (Some(p), None) | (None, Some(p)) => p,
+        (None, None) => return Ok(PlantParams::default()),
+    };
+    PlantParams::from_file(path).map_err(|e| input_error(e.to_string()))
+}
+
+fn tf_json(tf: &Tf) -> anyhow::Result<Value> {
+    Ok(json!({
+        "num": tf.num().iter().map(|&v| jf(v)).collect::<Vec<_>>(),
+        "den": tf.den().iter().map(|&v| jf(v)).collect::<Vec<_>>(),
+        "poles": jc(&tf.poles()?),
+        "zeros": jc(&tf.zeros()?),
+        "text": tf.to_string(),
+    }))
+}
+
+fn rank_json(r: &structure::RankTest) -> Value {
+    json!({"rank": r.rank, "tol": jf(r.tol), "condition": jf(r.condition)})
+}
+
+fn structure_json(s: &Structure, sys: &Ss) -> Value {
+    let lti = cefas_lti::analysis::pbh(sys).ok().map(|r| {
+        json!({
+            "controllable": r.controllable(),
+            "observable": r.observable(),
+            "min_ctrb_margin": jf(r.min_ctrb_margin()),
+            "min_obsv_margin": jf(r.min_obsv_margin()),
+            "tol": jf(r.tol),
+        })
+    });
+    json!({
+        "n_states": s.n_states,
+        "naive_controllability": rank_json(&s.naive_controllability),
+        "naive_observability": rank_json(&s.naive_observability),
+        "scaled_controllability": rank_json(&s.scaled_controllability),
+        "scaled_observability": rank_json(&s.scaled_observability),
+        "state_scaling": s.state_scaling.iter().map(|&v| jf(v)).collect::<Vec<_>>(),
+        "pbh": s.pbh.iter().map(|m| json!({
+            "eigenvalue": [jf(m.eigenvalue[0]), jf(m.eigenvalue[1])],
+            "controllability_margin": jf(m.controllability_margin),
+            "observability_margin": jf(m.observability_margin),
+        })).collect::<Vec<_>>(),
+        "pbh_tol": jf(s.pbh_tol),
+        "minimal": s.minimal,
+        "pbh_lti": lti.unwrap_or(Value::Null),
+    })
+}
+
+fn print_structure(s: &Structure) {
+    println!(
+        "naive rank: controllability {}/{} (cond {:.2e}), observability {}/{} (cond {:.2e})",
+        s.naive_controllability.rank,
+        s.n_states,
+        s.naive_controllability.condition,
+        s.naive_observability.rank,
+        s.n_states,
+        s.naive_observability.condition
+    );
+    println!(
+        "scaled rank (balanced, time-scaled, normalized): controllability {}/{} (cond {:.2e}), observability {}/{} \
+         (cond {:.2e})",
+        s.scaled_controllability.rank,
+        s.n_states,
+        s.scaled_controllability.condition,
+        s.scaled_observability.rank,
+        s.n_states,
+        s.scaled_observability.condition
+    );
+    println!("PBH per mode (relative margins, tol {:.0e}):", s.pbh_tol);
+    for m in &s.pbh {
+        println!(
+            "  {:>12.5e} {:+12.5e}j   ctrb {:.3e}   obsv {:.3e}",
+            m.eigenvalue[0], m.eigenvalue[1], m.controllability_margin, m.observability_margin
+        );
+    }
+    println!("minimal (controllable and observable): {}", s.minimal);
+}
+
+fn actuator(kind: ActuatorModelKind, a: ModelArgs) -> anyhow::Result<()> {
+    let p = load_params(&a.common, &a.params)?;
+    let act = Actuator::new(kind, &p.actuator).map_err(|e| input_error(e.to_string()))?;
+    let sys = act.ss_position()?;
+    let s = structure::analyze(&sys)?;
+    let names = ["position", "velocity", "force"];
+    let tfs: Vec<Tf> = (0..3).map(|i| act.tf(i)).collect::<Result<_, _>>()?;
+    if a.common.json {
+        let mut outs = serde_json::Map::new();
+        for (n, tf) in names.iter().zip(&tfs) {
+            outs.insert(n.to_string(), tf_json(tf)?);
+        }
+        print_json(&json!({
+            "model": if kind == ActuatorModelKind::Full { "actuator" } else { "actuator-reduced" },
+            "states": act.state_names(),
+            "a": cefas_lti::linalg::to_rows(act.a()),
+            "ramp_slope_m_per_s_per_v": jf(act.ramp_slope()),
+            "transfer_functions": outs,
+            "structure": structure_json(&s, &sys),
+        }));
+        return Ok(());
+    }
+    println!(
+        "{} actuator, states [{}]",
+        if kind == ActuatorModelKind::Full {
+            "7-state"
+        } else {
+            "5-state reduced"
+        },
+        act.state_names().join(", ")
+    );
+    for (n, tf) in names.iter().zip(&tfs) {
+        println!("\nvoltage -> {n}:\n{tf}");
+        println!("poles: {}", fmt_c(&tf.poles()?));
+        println!("zeros: {}", fmt_c(&tf.zeros()?));
+    }
+    println!("\nramp slope (DC analysis): {:.6e} m/s per V", act.ramp_slope());
+    println!();
+    print_structure(&s);
+    Ok(())
+}
+
+fn fmt_c(v: &[cefas_lti::C64]) -> String {
+    if v.is_empty() {
+        return "none".into();
+    }
+    v.iter()
+        .map(|c| {
+            if c.im == 0.0 {
+                format!("{:.6e}", c.re)
+            } else {
+                format!("{:.6e}{:+.6e}j", c.re, c.im)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn rolling(a: RollingArgs) -> anyhow::Result<()> {
+    let p = load_params(&a.model.common, &a.model.params)?;
+    let m = RollingModel::new(p.rolling.clone()).map_err(|e| input_error(e.to_string()))?;
+    let s = m.solve_reduction(a.reduction).map_err(|e| input_error(e.to_string()))?;
+    let profile = s.pressure_profile(a.profile_points.max(2));
+    if a.model.common.json {
+        let mut v = serde_json::to_value(&s).context("serializing the rolling state")?;
+        if let Value::Object(o) = &mut v {
+            o.insert("max_draft".into(), jf(m.max_draft()));
+            o.insert(
+                "pressure_profile".into(),
+                Value::Array(profile.iter().map(|(phi, p)| json!([jf(*phi), jf(*p)])).collect()),
+            );
+            o.insert("units".into(), json!("SI: m, rad, Pa, N, N m, W"));
+        }
+        print_json(&crate::common::sanitize(v));
+        return Ok(());
+    }
+    let rows: [(&str, f64, &str); 21] = [
+        ("entry thickness h_0", s.entry_thickness, "m"),
+        ("exit thickness h_f", s.exit_thickness, "m"),
+        ("reduction", s.reduction, "m"),
+        ("strain ln(h_0/h_f)", s.strain, "-"),
+        ("average flow stress", s.flow_stress, "Pa"),
+        ("plane-strain flow stress", s.plane_strain_flow_stress, "Pa"),
+        ("bite angle", s.bite_angle, "rad"),
+        ("neutral angle", s.neutral_angle, "rad"),
+        ("contact length", s.contact_length, "m"),
+        ("width", s.width, "m"),
+        ("force (integrated)", s.force_integrated, "N"),
+        ("force (eq. 3.6)", s.force_closed_form, "N"),
+        ("torque per roll", s.torque, "N m"),
+        ("power per roll", s.power_per_roll, "W"),
+        ("power (pair)", s.power, "W"),
+        ("mean pressure", s.mean_pressure, "Pa"),
+        ("mean pressure (eq. 3.6)", s.mean_pressure_closed_form, "Pa"),
+        ("peak pressure", s.peak_pressure, "Pa"),
+        ("roll radius", s.roll_radius, "m"),
+        ("friction", s.friction, "-"),
+        ("largest draft", m.max_draft(), "m"),
+    ];
+    for (n, v, u) in rows {
+        println!("{n:<26} {v:>14.6e} {u}");
+    }
+    println!("\npressure over the arc (phi from the exit):");
+    for (phi, p) in profile {
+        println!("  phi {phi:>10.6e} rad   p {p:>12.6e} Pa");
+    }
+    Ok(())
+}
+
+fn line(a: LineArgs) -> anyhow::Result<()> {
+    let p = load_params(&a.model.common, &a.model.params)?;
+    let l = Line::new(&p).map_err(|e| input_error(e.to_string()))?;
+    let t = trim(&l, a.target).map_err(|e| input_error(e.to_string()))?;
+    let lin = linearize(&l, &t)?;
+    let tf = cefas_plant::actuator::siso_tf(lin.a(), lin.b(), lin.c())?;
+    let s = structure::analyze(&lin)?;
+    if a.model.common.json {
+        print_json(&json!({
+            "model": "line",
+            "output": p.line.output.name(),
+            "output_gain": jf(p.line.output_gain),
+            "coupling": format!("{:?}", p.line.coupling),
+            "trim": {
+                "target": jf(t.target), "output": jf(t.output), "position": jf(t.position),
+                "voltage": jf(t.voltage), "gap": jf(t.gap), "slope": jf(t.slope),
+                "state": t.state.iter().map(|&v| jf(v)).collect::<Vec<_>>(),
+            },
+            "linear_model": {
+                "a": cefas_lti::linalg::to_rows(lin.a()),
+                "b": cefas_lti::linalg::to_rows(lin.b()),
+                "c": cefas_lti::linalg::to_rows(lin.c()),
+                "d": cefas_lti::linalg::to_rows(lin.d()),
+            },
+            "transfer_function": tf_json(&tf)?,
+            "structure": structure_json(&s, &lin),
+        }));
+        return Ok(());
+    }
+    println!(
+        "trim for {} = {} (x {}): position {:.6e} m, gap {:.6e} m, voltage {} V (the actuator holds any position at rest)",
+        p.line.output.name(),
+        t.target,
+        p.line.output_gain,
+        t.position,
+        t.gap,
+        t.voltage
+    );
+    println!("output slope dy/dx_L = {:.6e} per m", t.slope);
+    println!("\nlinearized line, voltage deviation -> output deviation:\n{tf}");
+    println!("poles: {}", fmt_c(&tf.poles()?));
+    println!("zeros: {}", fmt_c(&tf.zeros()?));
+    println!();
+    print_structure(&s);
+    Ok(())
 }
 
 /// Runs `cefas model`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`cefas model` is not available in this build yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    match args.what {
+        What::Actuator(a) => actuator(ActuatorModelKind::Full, a),
+        What::ActuatorReduced(a) => actuator(ActuatorModelKind::Reduced, a),
+        What::Rolling(a) => rolling(a),
+        What::Line(a) => line(a),
+    }
 }
