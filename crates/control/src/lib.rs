@@ -16,7 +16,7 @@ pub mod sim;
 
 pub use controller::Controller;
 pub use error::{ControlError, Result};
-pub use pid::{AntiWindup, Discretization, DiscretePid, DiscretePidParams, PidGains};
+pub use pid::{AntiWindup, DiscretePid, DiscretePidParams, Discretization, PidGains};
 pub use pidtune::{pidtune, PidType, TuneOptions, TuneResult};
 pub use reference::Reference;
 pub use sim::{simulate, SimOptions, SimResult};

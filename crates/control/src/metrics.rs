@@ -32,7 +32,11 @@ pub struct Metrics {
 
 fn check_lengths(t: &[f64], other: &[f64], what: &str) -> Result<()> {
     if t.len() != other.len() {
-        return Err(ControlError::DimensionMismatch { what: what.into(), expected: t.len(), found: other.len() });
+        return Err(ControlError::DimensionMismatch {
+            what: what.into(),
+            expected: t.len(),
+            found: other.len(),
+        });
     }
     Ok(())
 }
@@ -115,7 +119,10 @@ pub struct StepInfoOptions {
 
 impl Default for StepInfoOptions {
     fn default() -> Self {
-        StepInfoOptions { settling_threshold: 0.02, rise_limits: (0.1, 0.9) }
+        StepInfoOptions {
+            settling_threshold: 0.02,
+            rise_limits: (0.1, 0.9),
+        }
     }
 }
 

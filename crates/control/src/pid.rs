@@ -87,7 +87,11 @@ impl PidGains {
         check_finite("kd", kd)?;
         check_finite("tf", tf)?;
         if tf < 0.0 {
-            return Err(ControlError::invalid("tf", tf, "the derivative filter time constant must be >= 0"));
+            return Err(ControlError::invalid(
+                "tf",
+                tf,
+                "the derivative filter time constant must be >= 0",
+            ));
         }
         Ok(PidGains { kp, ki, kd, tf })
     }
@@ -99,7 +103,11 @@ impl PidGains {
             return Err(ControlError::invalid("n", n, "the filter coefficient N must be >= 0"));
         }
         if n == 0.0 && kd != 0.0 {
-            return Err(ControlError::invalid("n", n, "N = 0 with kd != 0 leaves the derivative undefined"));
+            return Err(ControlError::invalid(
+                "n",
+                n,
+                "N = 0 with kd != 0 leaves the derivative undefined",
+            ));
         }
         let tf = if n == 0.0 || n.is_infinite() { 0.0 } else { 1.0 / n };
         Self::new(kp, ki, kd, tf)
@@ -140,22 +148,42 @@ impl PidGains {
                 reason: "kp = 0 (a pure I or D controller has no standard form)".into(),
             });
         }
-        let ti = if self.ki == 0.0 { f64::INFINITY } else { self.kp / self.ki };
+        let ti = if self.ki == 0.0 {
+            f64::INFINITY
+        } else {
+            self.kp / self.ki
+        };
         let td = self.kd / self.kp;
-        let n = if self.kd == 0.0 || self.tf == 0.0 { f64::INFINITY } else { td / self.tf };
+        let n = if self.kd == 0.0 || self.tf == 0.0 {
+            f64::INFINITY
+        } else {
+            td / self.tf
+        };
         Ok(StandardPid { kp: self.kp, ti, td, n })
     }
 
     /// From the standard form (`ti` may be infinite, `n` may be infinite for an ideal derivative).
     pub fn from_standard(p: &StandardPid) -> Result<Self> {
         if p.ti.is_nan() || p.ti == 0.0 {
-            return Err(ControlError::invalid("ti", p.ti, "the integral time must be nonzero (inf: no I)"));
+            return Err(ControlError::invalid(
+                "ti",
+                p.ti,
+                "the integral time must be nonzero (inf: no I)",
+            ));
         }
         if p.n.is_nan() || p.n <= 0.0 {
-            return Err(ControlError::invalid("n", p.n, "the filter divisor N must be > 0 (inf: no filter)"));
+            return Err(ControlError::invalid(
+                "n",
+                p.n,
+                "the filter divisor N must be > 0 (inf: no filter)",
+            ));
         }
         let ki = if p.ti.is_infinite() { 0.0 } else { p.kp / p.ti };
-        let tf = if p.n.is_infinite() || p.td == 0.0 { 0.0 } else { p.td / p.n };
+        let tf = if p.n.is_infinite() || p.td == 0.0 {
+            0.0
+        } else {
+            p.td / p.n
+        };
         Self::new(p.kp, ki, p.kp * p.td, tf.abs())
     }
 
@@ -165,9 +193,17 @@ impl PidGains {
         if self.ki == 0.0 {
             // K (1 + Td s): K = kp, Td = kd/kp
             if self.kp == 0.0 {
-                return Err(ControlError::NoConversion { form: "series".into(), reason: "kp = ki = 0".into() });
+                return Err(ControlError::NoConversion {
+                    form: "series".into(),
+                    reason: "kp = ki = 0".into(),
+                });
             }
-            return Ok(SeriesPid { k: self.kp, ti: f64::INFINITY, td: self.kd / self.kp, tf: self.tf });
+            return Ok(SeriesPid {
+                k: self.kp,
+                ti: f64::INFINITY,
+                td: self.kd / self.kp,
+                tf: self.tf,
+            });
         }
         if self.kp == 0.0 {
             return Err(ControlError::NoConversion {
@@ -196,7 +232,11 @@ impl PidGains {
     /// From the series form.
     pub fn from_series(p: &SeriesPid) -> Result<Self> {
         if p.ti.is_nan() || p.ti == 0.0 {
-            return Err(ControlError::invalid("ti", p.ti, "the integral time must be nonzero (inf: no I)"));
+            return Err(ControlError::invalid(
+                "ti",
+                p.ti,
+                "the integral time must be nonzero (inf: no I)",
+            ));
         }
         let inv_ti = if p.ti.is_infinite() { 0.0 } else { 1.0 / p.ti };
         Self::new(p.k * (1.0 + p.td * inv_ti), p.k * inv_ti, p.k * p.td, p.tf)
@@ -398,7 +438,11 @@ impl DiscretePid {
         let g = PidGains::new(params.gains.kp, params.gains.ki, params.gains.kd, params.gains.tf)?;
         let h = params.ts;
         if !(h.is_finite() && h > 0.0) {
-            return Err(ControlError::invalid("ts", h, "the sample time must be positive and finite"));
+            return Err(ControlError::invalid(
+                "ts",
+                h,
+                "the sample time must be positive and finite",
+            ));
         }
         check_finite("b", params.b)?;
         check_finite("c", params.c)?;
@@ -501,7 +545,11 @@ impl DiscretePid {
         let out = self.out_prev;
         self.configure(gains)?;
         let g = self.p.gains;
-        self.d_state = if old.kd != 0.0 { self.d_state * g.kd / old.kd } else { 0.0 };
+        self.d_state = if old.kd != 0.0 {
+            self.d_state * g.kd / old.kd
+        } else {
+            0.0
+        };
         let p_new = g.kp * (self.p.b * self.r_prev - self.y_prev);
         self.i_state = out - p_new - self.d_state;
         self.v_prev = out;
@@ -550,7 +598,11 @@ impl DiscretePid {
 /// Astrom-Hagglund's default tracking time: `sqrt(Ti Td)` with derivative action, `Ti` without; at least one
 /// sample.
 pub fn default_tracking_time(g: &PidGains, h: f64) -> f64 {
-    let ti = if g.ki != 0.0 && g.kp != 0.0 { (g.kp / g.ki).abs() } else { f64::INFINITY };
+    let ti = if g.ki != 0.0 && g.kp != 0.0 {
+        (g.kp / g.ki).abs()
+    } else {
+        f64::INFINITY
+    };
     let td = if g.kp != 0.0 { (g.kd / g.kp).abs() } else { 0.0 };
     let tt = if ti.is_finite() && td > 0.0 {
         (ti * td).sqrt()

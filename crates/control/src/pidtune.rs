@@ -67,7 +67,13 @@ impl PidType {
             "pd" => PidType::PD,
             "pid" => PidType::PID,
             "pidf" => PidType::PIDF,
-            _ => return Err(ControlError::invalid("type", s, "expected one of p, i, pi, pd, pid, pidf")),
+            _ => {
+                return Err(ControlError::invalid(
+                    "type",
+                    s,
+                    "expected one of p, i, pi, pd, pid, pidf",
+                ))
+            }
         })
     }
 
@@ -125,7 +131,11 @@ impl Default for TuneOptions {
 impl TuneOptions {
     fn validate(&self) -> Result<()> {
         if !(self.phase_margin.is_finite() && self.phase_margin > 0.0 && self.phase_margin < 90.0) {
-            return Err(ControlError::invalid("phase_margin", self.phase_margin, "must be in (0, 90) degrees"));
+            return Err(ControlError::invalid(
+                "phase_margin",
+                self.phase_margin,
+                "must be in (0, 90) degrees",
+            ));
         }
         if let Some(w) = self.crossover {
             if !(w.is_finite() && w > 0.0) {
@@ -136,7 +146,11 @@ impl TuneOptions {
             return Err(ControlError::invalid("ms_max", self.ms_max, "must be > 1"));
         }
         if !(self.filter_divisor.is_finite() && self.filter_divisor > 0.0) {
-            return Err(ControlError::invalid("filter_divisor", self.filter_divisor, "must be > 0"));
+            return Err(ControlError::invalid(
+                "filter_divisor",
+                self.filter_divisor,
+                "must be > 0",
+            ));
         }
         if self.td_ti_ratios.is_empty() || self.td_ti_ratios.iter().any(|a| !(a.is_finite() && *a > 0.0)) {
             return Err(ControlError::invalid(
@@ -215,7 +229,9 @@ fn features(g: &Tf) -> Result<Vec<f64>> {
 
 fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     let (la, lb) = (a.ln(), b.ln());
-    (0..n).map(|k| (la + (lb - la) * k as f64 / (n - 1) as f64).exp()).collect()
+    (0..n)
+        .map(|k| (la + (lb - la) * k as f64 / (n - 1) as f64).exp())
+        .collect()
 }
 
 /// A frequency grid for loop analysis: log-spaced over the features' range with local refinement around
@@ -258,12 +274,20 @@ fn wrap_deg(x: f64) -> f64 {
 /// Analyzes the loop `L = C G` under unity negative feedback.
 pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
     if !plant.domain().is_continuous() {
-        return Err(ControlError::invalid("plant", "discrete", "tuning needs a continuous-time plant"));
+        return Err(ControlError::invalid(
+            "plant",
+            "discrete",
+            "tuning needs a continuous-time plant",
+        ));
     }
     let (cn, cd) = c.polynomials();
     let cl = poly::add(&poly::mul(&cd, plant.den()), &poly::mul(&cn, plant.num()));
     let cl = poly::trim(&cl);
-    let clp = if poly::degree(&cl) == 0 { vec![] } else { poly::roots(&cl)? };
+    let clp = if poly::degree(&cl) == 0 {
+        vec![]
+    } else {
+        poly::roots(&cl)?
+    };
     let z = count_rhp(&clp);
     let p = plant.poles()?.iter().filter(|z| z.re > 0.0).count();
     let l = |w: f64| plant.freq_eval(w) * c.freq_eval(w);
@@ -413,13 +437,23 @@ pub fn controllers_at(plant: &Tf, kind: PidType, w: f64, pm_deg: f64, opts: &Tun
     match kind {
         PidType::P => {
             if phi.abs() < 1e-6 {
-                out.push(PidGains { kp: sgn * mag, ki: 0.0, kd: 0.0, tf: 0.0 });
+                out.push(PidGains {
+                    kp: sgn * mag,
+                    ki: 0.0,
+                    kd: 0.0,
+                    tf: 0.0,
+                });
             }
         }
         PidType::I => {
             // C = Ki/(j w): arg = -90 (Ki > 0) or +90 (Ki < 0); need Re(target) = 0
             if target.re.abs() < 1e-6 * mag {
-                out.push(PidGains { kp: 0.0, ki: -w * target.im, kd: 0.0, tf: 0.0 });
+                out.push(PidGains {
+                    kp: 0.0,
+                    ki: -w * target.im,
+                    kd: 0.0,
+                    tf: 0.0,
+                });
             }
         }
         PidType::PI => {
@@ -427,14 +461,24 @@ pub fn controllers_at(plant: &Tf, kind: PidType, w: f64, pm_deg: f64, opts: &Tun
                 let ti = 1.0 / (w * (-phi).tan());
                 let f = C64::new(1.0, -1.0 / (w * ti));
                 let kp = sgn * mag / f.norm();
-                out.push(PidGains { kp, ki: kp / ti, kd: 0.0, tf: 0.0 });
+                out.push(PidGains {
+                    kp,
+                    ki: kp / ti,
+                    kd: 0.0,
+                    tf: 0.0,
+                });
             }
         }
         PidType::PD => {
             if phi > tol && phi < std::f64::consts::FRAC_PI_2 - tol {
                 let td = phi.tan() / w;
                 let kp = sgn * mag / C64::new(1.0, w * td).norm();
-                out.push(PidGains { kp, ki: 0.0, kd: kp * td, tf: 0.0 });
+                out.push(PidGains {
+                    kp,
+                    ki: 0.0,
+                    kd: kp * td,
+                    tf: 0.0,
+                });
             }
         }
         PidType::PID => {
@@ -445,7 +489,12 @@ pub fn controllers_at(plant: &Tf, kind: PidType, w: f64, pm_deg: f64, opts: &Tun
                     let td = a * ti;
                     let f = C64::new(1.0, w * td - 1.0 / (w * ti));
                     let kp = sgn * mag / f.norm();
-                    out.push(PidGains { kp, ki: kp / ti, kd: kp * td, tf: 0.0 });
+                    out.push(PidGains {
+                        kp,
+                        ki: kp / ti,
+                        kd: kp * td,
+                        tf: 0.0,
+                    });
                 }
             }
         }
@@ -457,7 +506,12 @@ pub fn controllers_at(plant: &Tf, kind: PidType, w: f64, pm_deg: f64, opts: &Tun
                     let td = a * ti;
                     let f = C64::new(1.0, 0.0) + 1.0 / (s * ti) + s * td / (s * (td / nr) + 1.0);
                     let kp = sgn * mag / f.norm();
-                    out.push(PidGains { kp, ki: kp / ti, kd: kp * td, tf: td / nr });
+                    out.push(PidGains {
+                        kp,
+                        ki: kp / ti,
+                        kd: kp * td,
+                        tf: td / nr,
+                    });
                 }
             }
         }
@@ -517,7 +571,11 @@ fn score(kind: PidType, g: &PidGains) -> f64 {
 pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResult> {
     opts.validate()?;
     if !plant.domain().is_continuous() {
-        return Err(ControlError::invalid("plant", "discrete", "pidtune needs a continuous-time plant"));
+        return Err(ControlError::invalid(
+            "plant",
+            "discrete",
+            "pidtune needs a continuous-time plant",
+        ));
     }
     if !plant.is_proper() {
         return Err(ControlError::invalid("plant", plant, "the plant must be proper"));
@@ -544,16 +602,22 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
                 Ok(r) => r,
                 Err(_) => continue,
             };
-            if fewest.as_ref().is_none_or(|f| rep.closed_loop_rhp_poles < f.closed_loop_rhp_poles) {
+            if fewest
+                .as_ref()
+                .is_none_or(|f| rep.closed_loop_rhp_poles < f.closed_loop_rhp_poles)
+            {
                 *fewest = Some(rep.clone());
             }
-            let ok = rep.stable
-                && rep.phase_margin >= pm - 0.5
-                && (opts.crossover.is_some() || rep.ms <= opts.ms_max);
+            let ok = rep.stable && rep.phase_margin >= pm - 0.5 && (opts.crossover.is_some() || rep.ms <= opts.ms_max);
             if ok {
                 let sc = score(kind, &gains);
                 if best.as_ref().is_none_or(|b| sc > b.score) {
-                    *best = Some(Candidate { gains, w, report: rep, score: sc });
+                    *best = Some(Candidate {
+                        gains,
+                        w,
+                        report: rep,
+                        score: sc,
+                    });
                 }
             }
         }
@@ -594,7 +658,13 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
                 pm,
                 opts.ms_max
             ));
-            Ok(TuneResult { kind, gains: b.gains, design_crossover: b.w, report: b.report, notes })
+            Ok(TuneResult {
+                kind,
+                gains: b.gains,
+                design_crossover: b.w,
+                report: b.report,
+                notes,
+            })
         }
         None => {
             let p = plant.poles()?.iter().filter(|z| z.re > 0.0).count();
@@ -603,7 +673,8 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
                 None => (usize::MAX, 0),
             };
             let nmp = plant.zeros()?.iter().filter(|z| z.re > 0.0).count();
-            let mut reason = format!(
+            let mut reason =
+                format!(
                 "none of {examined} {} controllers meeting phase margin {pm} deg at a crossover in [{:.3e}, {:.3e}] \
                  rad/s closed the loop stably with that margin at every crossover{}",
                 kind.name(),
@@ -617,7 +688,9 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
                 ));
             }
             if nmp > 0 {
-                reason.push_str(&format!("; {nmp} right-half-plane zeros limit the achievable crossover"));
+                reason.push_str(&format!(
+                    "; {nmp} right-half-plane zeros limit the achievable crossover"
+                ));
             }
             Err(ControlError::NoStabilizingController {
                 controller: kind.name().into(),
@@ -633,10 +706,19 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
 /// Searches a log grid of gains (signs both ways) for any stabilizing controller of the type, ignoring margins.
 /// Returns the gains with the smallest Ms among the stabilizing ones, or an error with the Nyquist figures of the
 /// best (fewest closed-loop RHP poles) candidate.
-pub fn find_stabilizing(plant: &Tf, kind: PidType, decades: (f64, f64), points: usize) -> Result<(PidGains, LoopReport)> {
+pub fn find_stabilizing(
+    plant: &Tf,
+    kind: PidType,
+    decades: (f64, f64),
+    points: usize,
+) -> Result<(PidGains, LoopReport)> {
     let (lo, hi) = decades;
     if !(lo < hi) || points < 2 {
-        return Err(ControlError::invalid("decades", format!("{lo}..{hi}"), "need lo < hi and >= 2 points"));
+        return Err(ControlError::invalid(
+            "decades",
+            format!("{lo}..{hi}"),
+            "need lo < hi and >= 2 points",
+        ));
     }
     let mags = logspace(10f64.powf(lo), 10f64.powf(hi), points);
     let vals: Vec<f64> = mags.iter().flat_map(|&m| [m, -m]).collect();
@@ -658,7 +740,11 @@ pub fn find_stabilizing(plant: &Tf, kind: PidType, decades: (f64, f64), points: 
                 let g = PidGains { kp, ki, kd, tf: 0.0 };
                 let (cn, cd) = g.polynomials();
                 let cl = poly::trim(&poly::add(&poly::mul(&cd, pd), &poly::mul(&cn, pn)));
-                let roots = if poly::degree(&cl) == 0 { vec![] } else { poly::roots(&cl)? };
+                let roots = if poly::degree(&cl) == 0 {
+                    vec![]
+                } else {
+                    poly::roots(&cl)?
+                };
                 let z = count_rhp(&roots);
                 if z == 0 {
                     let rep = analyze_loop(plant, &g)?;
@@ -704,7 +790,12 @@ pub struct MigoOptions {
 
 impl Default for MigoOptions {
     fn default() -> Self {
-        MigoOptions { ms_max: 1.4, td_ti_ratios: vec![0.25, 0.15, 0.08], filter_divisor: 10.0, grid: 60 }
+        MigoOptions {
+            ms_max: 1.4,
+            td_ti_ratios: vec![0.25, 0.15, 0.08],
+            filter_divisor: 10.0,
+            grid: 60,
+        }
     }
 }
 
@@ -720,7 +811,11 @@ pub fn migo(plant: &Tf, kind: PidType, opts: &MigoOptions) -> Result<TuneResult>
         PidType::PI => vec![0.0],
         PidType::PID | PidType::PIDF => opts.td_ti_ratios.clone(),
         other => {
-            return Err(ControlError::invalid("type", other.name(), "MIGO tunes PI or PID (PIDF) controllers"));
+            return Err(ControlError::invalid(
+                "type",
+                other.name(),
+                "MIGO tunes PI or PID (PIDF) controllers",
+            ));
         }
     };
     let feats = features(plant)?;
@@ -730,7 +825,12 @@ pub fn migo(plant: &Tf, kind: PidType, opts: &MigoOptions) -> Result<TuneResult>
     let tis = logspace(0.01 / feats[feats.len() - 1], 100.0 / feats[0], opts.grid);
     let make = |kp: f64, ti: f64, a: f64| {
         let td = a * ti;
-        PidGains { kp, ki: kp / ti, kd: kp * td, tf: if td > 0.0 { td / opts.filter_divisor } else { 0.0 } }
+        PidGains {
+            kp,
+            ki: kp / ti,
+            kd: kp * td,
+            tf: if td > 0.0 { td / opts.filter_divisor } else { 0.0 },
+        }
     };
     let ok = |g: &PidGains| -> bool {
         match analyze_loop(plant, g) {
@@ -800,14 +900,22 @@ pub fn migo(plant: &Tf, kind: PidType, opts: &MigoOptions) -> Result<TuneResult>
                 gains: g,
                 design_crossover: f64::NAN,
                 report,
-                notes: vec![format!("MIGO: max |Ki| s.t. Ms <= {}; Ti = {ti:.4e}, Td/Ti = {a}", opts.ms_max)],
+                notes: vec![format!(
+                    "MIGO: max |Ki| s.t. Ms <= {}; Ti = {ti:.4e}, Td/Ti = {a}",
+                    opts.ms_max
+                )],
             })
         }
         None => {
             let rep = analyze_loop(plant, &make(sgn * 1e-12, tis[0], ratios[0]))?;
             Err(ControlError::NoStabilizingController {
                 controller: format!("MIGO {}", kind.name()),
-                reason: format!("no Ti in [{:.3e}, {:.3e}] admits a gain with Ms <= {}", tis[0], tis[tis.len() - 1], opts.ms_max),
+                reason: format!(
+                    "no Ti in [{:.3e}, {:.3e}] admits a gain with Ms <= {}",
+                    tis[0],
+                    tis[tis.len() - 1],
+                    opts.ms_max
+                ),
                 open_loop_rhp_poles: rep.open_loop_rhp_poles,
                 best_closed_loop_rhp_poles: rep.closed_loop_rhp_poles,
                 encirclements: rep.encirclements,
@@ -853,11 +961,19 @@ pub fn half_rule(plant: &Tf, second_order: bool) -> Result<Foptd> {
         }
         if p.re.abs() <= 1e-12 * scale {
             if integrating {
-                return Err(ControlError::invalid("plant", "double integrator", "SIMC handles one integrator"));
+                return Err(ControlError::invalid(
+                    "plant",
+                    "double integrator",
+                    "SIMC handles one integrator",
+                ));
             }
             integrating = true;
         } else if p.re > 0.0 {
-            return Err(ControlError::invalid("plant", format!("pole {:.4e}", p.re), "unstable pole"));
+            return Err(ControlError::invalid(
+                "plant",
+                format!("pole {:.4e}", p.re),
+                "unstable pole",
+            ));
         } else {
             taus.push(-1.0 / p.re);
         }
@@ -866,7 +982,11 @@ pub fn half_rule(plant: &Tf, second_order: bool) -> Result<Foptd> {
     taus.sort_by(|a, b| b.partial_cmp(a).unwrap());
     for z in &zeros {
         if z.im.abs() > 1e-9 * scale {
-            return Err(ControlError::invalid("plant", "complex zeros", "the half rule needs real zeros"));
+            return Err(ControlError::invalid(
+                "plant",
+                "complex zeros",
+                "the half rule needs real zeros",
+            ));
         }
         if z.re > 0.0 {
             theta += 1.0 / z.re;
@@ -876,7 +996,11 @@ pub fn half_rule(plant: &Tf, second_order: bool) -> Result<Foptd> {
             if let Some(i) = taus.iter().rposition(|&t| t > t0) {
                 taus[i] -= t0;
             } else {
-                return Err(ControlError::invalid("plant", format!("zero {:.4e}", z.re), "LHP zero faster than every pole"));
+                return Err(ControlError::invalid(
+                    "plant",
+                    format!("zero {:.4e}", z.re),
+                    "LHP zero faster than every pole",
+                ));
             }
         }
     }
@@ -896,7 +1020,13 @@ pub fn half_rule(plant: &Tf, second_order: bool) -> Result<Foptd> {
     // gain: for an integrating plant, lim s G(s)
     let lowest = |p: &[f64]| p.iter().rev().find(|&&c| c != 0.0).copied().unwrap_or(0.0);
     let k = lowest(plant.num()) / lowest(plant.den());
-    Ok(Foptd { k, tau1: tau[0], tau2: tau[1], theta, integrating })
+    Ok(Foptd {
+        k,
+        tau1: tau[0],
+        tau2: tau[1],
+        theta,
+        integrating,
+    })
 }
 
 /// SIMC PI (`second_order = false`) or series PID (`true`) from an approximation; `tau_c = None` picks `θ`.
@@ -912,16 +1042,33 @@ pub fn simc(model: &Foptd, tau_c: Option<f64>, second_order: bool) -> Result<Pid
         ));
     }
     if !(model.k.is_finite() && model.k != 0.0) {
-        return Err(ControlError::invalid("k", model.k, "the plant gain must be finite and nonzero"));
+        return Err(ControlError::invalid(
+            "k",
+            model.k,
+            "the plant gain must be finite and nonzero",
+        ));
     }
     let (kc, ti, td) = if model.integrating {
         // the largest remaining lag: into the delay for PI, the derivative time for PID
-        let theta = if second_order { model.theta } else { model.theta + model.tau1 };
+        let theta = if second_order {
+            model.theta
+        } else {
+            model.theta + model.tau1
+        };
         let td = if second_order { model.tau1 } else { 0.0 };
         (1.0 / (model.k * (tc + theta)), 4.0 * (tc + theta), td)
     } else {
         let td = if second_order { model.tau2 } else { 0.0 };
-        (model.tau1 / (model.k * (tc + model.theta)), model.tau1.min(4.0 * (tc + model.theta)), td)
+        (
+            model.tau1 / (model.k * (tc + model.theta)),
+            model.tau1.min(4.0 * (tc + model.theta)),
+            td,
+        )
     };
-    PidGains::from_series(&SeriesPid { k: kc, ti, td, tf: if td > 0.0 { td / 10.0 } else { 0.0 } })
+    PidGains::from_series(&SeriesPid {
+        k: kc,
+        ti,
+        td,
+        tf: if td > 0.0 { td / 10.0 } else { 0.0 },
+    })
 }

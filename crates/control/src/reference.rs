@@ -74,7 +74,11 @@ impl Reference {
             }
             Reference::Sequence { points } => {
                 if points.is_empty() {
-                    return Err(ControlError::invalid("reference.points", "[]", "need at least one point"));
+                    return Err(ControlError::invalid(
+                        "reference.points",
+                        "[]",
+                        "need at least one point",
+                    ));
                 }
                 for (i, w) in points.windows(2).enumerate() {
                     if w[1].0 <= w[0].0 {
@@ -103,7 +107,11 @@ impl Reference {
                     check_finite(&format!("reference.t[{i}]"), t[i])?;
                     check_finite(&format!("reference.v[{i}]"), v[i])?;
                     if i > 0 && t[i] <= t[i - 1] {
-                        return Err(ControlError::invalid(format!("reference.t[{i}]"), t[i], "times must increase"));
+                        return Err(ControlError::invalid(
+                            format!("reference.t[{i}]"),
+                            t[i],
+                            "times must increase",
+                        ));
                     }
                 }
                 Ok(())
@@ -170,8 +178,10 @@ impl Reference {
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let cols: Vec<&str> =
-                line.split(|c: char| c == ',' || c == ';' || c.is_whitespace()).filter(|s| !s.is_empty()).collect();
+            let cols: Vec<&str> = line
+                .split(|c: char| c == ',' || c == ';' || c.is_whitespace())
+                .filter(|s| !s.is_empty())
+                .collect();
             if cols.len() < 2 {
                 return Err(ControlError::Profile {
                     path: source.into(),
@@ -194,17 +204,25 @@ impl Reference {
             }
         }
         if t.is_empty() {
-            return Err(ControlError::Profile { path: source.into(), reason: "no data rows".into() });
+            return Err(ControlError::Profile {
+                path: source.into(),
+                reason: "no data rows".into(),
+            });
         }
         let r = Reference::Profile { t, v };
-        r.validate().map_err(|e| ControlError::Profile { path: source.into(), reason: e.to_string() })?;
+        r.validate().map_err(|e| ControlError::Profile {
+            path: source.into(),
+            reason: e.to_string(),
+        })?;
         Ok(r)
     }
 
     /// Reads a profile file (see [`Reference::profile_from_str`]).
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ControlError::Profile { path: path.display().to_string(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ControlError::Profile {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
         Self::profile_from_str(&text, &path.display().to_string())
     }
 }

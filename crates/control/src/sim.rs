@@ -117,7 +117,11 @@ impl SimResult {
 
     fn check_loop(&self, i: usize) -> Result<()> {
         if i >= self.r.len() || i >= self.y.len() {
-            return Err(ControlError::invalid("loop", i, format!("only {} loops", self.r.len().min(self.y.len()))));
+            return Err(ControlError::invalid(
+                "loop",
+                i,
+                format!("only {} loops", self.r.len().min(self.y.len())),
+            ));
         }
         Ok(())
     }
@@ -136,7 +140,11 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         return Err(ControlError::invalid("controller.sample_time", ts, "must be positive"));
     }
     if !(opts.t_final.is_finite() && opts.t_final >= 0.0) {
-        return Err(ControlError::invalid("t_final", opts.t_final, "must be finite and >= 0"));
+        return Err(ControlError::invalid(
+            "t_final",
+            opts.t_final,
+            "must be finite and >= 0",
+        ));
     }
     if opts.substeps == 0 {
         return Err(ControlError::invalid("substeps", 0, "must be >= 1"));
@@ -165,15 +173,27 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         ("output_disturbance", opts.output_disturbance.len(), ny),
     ] {
         if v != 0 && v != n {
-            return Err(ControlError::DimensionMismatch { what: name.into(), expected: n, found: v });
+            return Err(ControlError::DimensionMismatch {
+                what: name.into(),
+                expected: n,
+                found: v,
+            });
         }
     }
     for (i, s) in opts.noise_std.iter().enumerate() {
         if !(s.is_finite() && *s >= 0.0) {
-            return Err(ControlError::invalid(format!("noise_std[{i}]"), s, "must be finite and >= 0"));
+            return Err(ControlError::invalid(
+                format!("noise_std[{i}]"),
+                s,
+                "must be finite and >= 0",
+            ));
         }
     }
-    for r in refs.iter().chain(&opts.input_disturbance).chain(&opts.output_disturbance) {
+    for r in refs
+        .iter()
+        .chain(&opts.input_disturbance)
+        .chain(&opts.output_disturbance)
+    {
         r.validate()?;
     }
     plant.reset(opts.x0.as_deref())?;
@@ -272,7 +292,11 @@ pub fn tf_step(g: &Tf, t_final: f64, n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
         return Err(ControlError::invalid("t_final", t_final, "must be positive"));
     }
     if !g.is_proper() {
-        return Err(ControlError::invalid("model", g, "an improper model has no step response"));
+        return Err(ControlError::invalid(
+            "model",
+            g,
+            "an improper model has no step response",
+        ));
     }
     let ss = cefas_lti::convert::tf2ss(g)?;
     let dt = t_final / (n - 1) as f64;
@@ -310,7 +334,11 @@ pub fn settle_horizon(g: &Tf) -> Result<f64> {
     for z in &p {
         let a = -z.re;
         if a <= 0.0 {
-            return Err(ControlError::invalid("model", g, "unstable or marginally stable: no settling horizon"));
+            return Err(ControlError::invalid(
+                "model",
+                g,
+                "unstable or marginally stable: no settling horizon",
+            ));
         }
         slow = slow.min(a);
     }

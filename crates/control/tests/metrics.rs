@@ -30,8 +30,10 @@ fn step_info_of_an_underdamped_second_order_system() {
     let (z, w) = (0.3f64, 1.0f64);
     let wd = w * (1.0 - z * z).sqrt();
     let t = grid(400001, 60.0);
-    let y: Vec<f64> =
-        t.iter().map(|&t| 1.0 - (-z * w * t).exp() * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin())).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&t| 1.0 - (-z * w * t).exp() * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin()))
+        .collect();
     let si = step_info(&t, &y, 0.0, 1.0).unwrap();
     let os = 100.0 * (-std::f64::consts::PI * z / (1.0 - z * z).sqrt()).exp();
     assert!((si.overshoot - os).abs() < 1e-3, "{} vs {os}", si.overshoot);
@@ -50,7 +52,11 @@ fn step_info_of_an_underdamped_second_order_system() {
         }
         0.5 * (a + b)
     };
-    assert!((si.rise_time - (cross(0.9) - cross(0.1))).abs() < 1e-4, "{}", si.rise_time);
+    assert!(
+        (si.rise_time - (cross(0.9) - cross(0.1))).abs() < 1e-4,
+        "{}",
+        si.rise_time
+    );
     // settling: last time |y - 1| = 0.02, found by scanning the closed form finely backwards
     let mut ts = 0.0;
     let mut tt = 60.0;

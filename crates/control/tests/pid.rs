@@ -1,7 +1,7 @@
 //! PID forms, LTI model and the discrete runtime, against python-control fixtures (tools/gen_pid.py).
 
 use cefas_control::pid::{SeriesPid, StandardPid};
-use cefas_control::{AntiWindup, Controller, Discretization, DiscretePid, DiscretePidParams, PidGains};
+use cefas_control::{AntiWindup, Controller, DiscretePid, DiscretePidParams, Discretization, PidGains};
 use cefas_lti::{Plant, SsPlant, Tf};
 use serde_json::Value;
 
@@ -66,8 +66,20 @@ fn series_form_needs_real_zeros_and_bad_values_are_errors() {
     assert!(PidGains::new(1.0, 0.0, 0.0, -1.0).is_err());
     assert!(PidGains::with_n(1.0, 0.0, 1.0, -2.0).is_err());
     assert!(PidGains::with_n(1.0, 0.0, 1.0, 0.0).is_err());
-    assert!(PidGains::from_standard(&StandardPid { kp: 1.0, ti: 0.0, td: 0.0, n: 10.0 }).is_err());
-    assert!(PidGains::from_series(&SeriesPid { k: 1.0, ti: 0.0, td: 0.0, tf: 0.0 }).is_err());
+    assert!(PidGains::from_standard(&StandardPid {
+        kp: 1.0,
+        ti: 0.0,
+        td: 0.0,
+        n: 10.0
+    })
+    .is_err());
+    assert!(PidGains::from_series(&SeriesPid {
+        k: 1.0,
+        ti: 0.0,
+        td: 0.0,
+        tf: 0.0
+    })
+    .is_err());
     let pi = PidGains::with_n(-8.8e-9, -1.9e-10, 0.0, 0.0).unwrap(); // table 5.2 writes N = 0 for the PI
     assert_eq!(pi.tf, 0.0);
     assert!(pi.is_proper());
@@ -127,7 +139,11 @@ fn conv_error(h: f64, method: Discretization) -> f64 {
 
 #[test]
 fn discrete_runtime_converges_to_the_continuous_loop_first_order() {
-    for method in [Discretization::BackwardEuler, Discretization::Tustin, Discretization::ForwardEuler] {
+    for method in [
+        Discretization::BackwardEuler,
+        Discretization::Tustin,
+        Discretization::ForwardEuler,
+    ] {
         let hs = [0.01, 0.005, 0.0025, 0.00125];
         let errs: Vec<f64> = hs.iter().map(|&h| conv_error(h, method)).collect();
         let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
@@ -191,7 +207,10 @@ fn gain_changes_are_bumpless() {
     pid.set_gains(PidGains::new(5.0, 0.2, 0.0, 0.0).unwrap()).unwrap();
     // same r, y as the last sample: the output moves only by one integration increment (0.2 * 0.01 * e)
     let u_next = pid.step(1.0, 0.3 + 0.001 * 99.0);
-    assert!((u_next - u_prev).abs() < 0.2 * 0.01 * 1.0 + 1e-12, "{u_prev} -> {u_next}");
+    assert!(
+        (u_next - u_prev).abs() < 0.2 * 0.01 * 1.0 + 1e-12,
+        "{u_prev} -> {u_next}"
+    );
     // the same change without the bumpless reset would jump by about (5 - 2) * e
     assert_eq!(pid.name(), "PI");
     pid.reset();

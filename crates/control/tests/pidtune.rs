@@ -47,10 +47,22 @@ fn loop_analysis_matches_python_control() {
         let rep = analyze_loop(&plant(name), &gains).unwrap();
         assert_eq!(rep.stable, case["stable"].as_bool().unwrap(), "{name}");
         let pm = case["pm"].as_f64().unwrap();
-        assert!((rep.phase_margin - pm).abs() < 0.05, "{name}: pm {} vs {pm}", rep.phase_margin);
-        assert!(rel(rep.crossover, case["wcp"].as_f64().unwrap()) < 1e-4, "{name}: wc {}", rep.crossover);
+        assert!(
+            (rep.phase_margin - pm).abs() < 0.05,
+            "{name}: pm {} vs {pm}",
+            rep.phase_margin
+        );
+        assert!(
+            rel(rep.crossover, case["wcp"].as_f64().unwrap()) < 1e-4,
+            "{name}: wc {}",
+            rep.crossover
+        );
         match case["gm"].as_f64() {
-            Some(gm) if gm.is_finite() => assert!(rel(rep.gain_margin, gm) < 1e-3, "{name}: gm {} vs {gm}", rep.gain_margin),
+            Some(gm) if gm.is_finite() => assert!(
+                rel(rep.gain_margin, gm) < 1e-3,
+                "{name}: gm {} vs {gm}",
+                rep.gain_margin
+            ),
             _ => assert!(rep.gain_margin.is_infinite(), "{name}: gm {}", rep.gain_margin),
         }
         let ms = case["ms"].as_f64().unwrap();
@@ -59,7 +71,9 @@ fn loop_analysis_matches_python_control() {
 }
 
 fn thesis_settling(name: &str) -> f64 {
-    fixture()["table52"][name]["step_info"]["SettlingTime"].as_f64().unwrap()
+    fixture()["table52"][name]["step_info"]["SettlingTime"]
+        .as_f64()
+        .unwrap()
 }
 
 #[test]
@@ -69,10 +83,18 @@ fn tuned_thesis_plants_are_stable_with_60_degrees_and_settle_faster() {
         for kind in [PidType::PI, PidType::PIDF] {
             let r = pidtune(&p, kind, &TuneOptions::default()).unwrap();
             assert!(r.report.stable, "{name} {kind:?}");
-            assert!(r.report.phase_margin >= 59.5, "{name} {kind:?}: pm {}", r.report.phase_margin);
+            assert!(
+                r.report.phase_margin >= 59.5,
+                "{name} {kind:?}: pm {}",
+                r.report.phase_margin
+            );
             let si = closed_loop_step_info(&p, &r.gains, 20001).unwrap().expect("stable");
             let ts = thesis_settling(name);
-            assert!(si.settling_time < ts, "{name} {kind:?}: settles {} vs thesis {ts}", si.settling_time);
+            assert!(
+                si.settling_time < ts,
+                "{name} {kind:?}: settles {} vs thesis {ts}",
+                si.settling_time
+            );
         }
     }
 }
@@ -85,7 +107,11 @@ fn tf051_pi_is_stabilized_or_explained() {
             assert!(r.report.stable);
             assert!(r.report.phase_margin >= 59.5);
         }
-        Err(ControlError::NoStabilizingController { open_loop_rhp_poles, reason, .. }) => {
+        Err(ControlError::NoStabilizingController {
+            open_loop_rhp_poles,
+            reason,
+            ..
+        }) => {
             // tf051 as printed has a pole pair at +6.5e-6 +- 0.0754j
             assert_eq!(open_loop_rhp_poles, 2, "{reason}");
             assert!(reason.contains("unstable poles"), "{reason}");
@@ -115,7 +141,11 @@ fn negative_nonminimum_phase_and_integrating_plants() {
     ] {
         let r = pidtune(&plant(name), kind, &TuneOptions::default()).unwrap_or_else(|e| panic!("{name} {kind:?}: {e}"));
         assert!(r.report.stable, "{name} {kind:?}");
-        assert!(r.report.phase_margin >= 59.5, "{name} {kind:?}: {}", r.report.phase_margin);
+        assert!(
+            r.report.phase_margin >= 59.5,
+            "{name} {kind:?}: {}",
+            r.report.phase_margin
+        );
         if name == "negative" {
             assert!(r.gains.kp < 0.0 && r.gains.ki < 0.0, "{:?}", r.gains);
         }
@@ -124,11 +154,17 @@ fn negative_nonminimum_phase_and_integrating_plants() {
 
 #[test]
 fn fixed_crossover_is_honoured() {
-    let o = TuneOptions { crossover: Some(0.3), ..Default::default() };
+    let o = TuneOptions {
+        crossover: Some(0.3),
+        ..Default::default()
+    };
     let r = pidtune(&plant("matlab_example"), PidType::PI, &o).unwrap();
     assert!(rel(r.report.crossover, 0.3) < 1e-6);
     assert!((r.report.phase_margin - 60.0).abs() < 1e-6);
-    let bad = TuneOptions { phase_margin: 95.0, ..Default::default() };
+    let bad = TuneOptions {
+        phase_margin: 95.0,
+        ..Default::default()
+    };
     assert!(pidtune(&plant("matlab_example"), PidType::PI, &bad).is_err());
 }
 
@@ -138,8 +174,18 @@ fn migo_matches_the_constrained_optimum() {
     let m = &f["migo"];
     let r = migo(&plant("matlab_example"), PidType::PI, &MigoOptions::default()).unwrap();
     assert!(r.report.ms <= 1.4 + 1e-6, "ms {}", r.report.ms);
-    assert!(rel(r.gains.ki, m["ki"].as_f64().unwrap()) < 0.02, "ki {} vs {}", r.gains.ki, m["ki"]);
-    assert!(rel(r.gains.kp, m["kp"].as_f64().unwrap()) < 0.05, "kp {} vs {}", r.gains.kp, m["kp"]);
+    assert!(
+        rel(r.gains.ki, m["ki"].as_f64().unwrap()) < 0.02,
+        "ki {} vs {}",
+        r.gains.ki,
+        m["ki"]
+    );
+    assert!(
+        rel(r.gains.kp, m["kp"].as_f64().unwrap()) < 0.05,
+        "kp {} vs {}",
+        r.gains.kp,
+        m["kp"]
+    );
     let pid = migo(&plant("matlab_example"), PidType::PIDF, &MigoOptions::default()).unwrap();
     assert!(pid.report.ms <= 1.4 + 1e-6 && pid.report.stable);
     assert!(pid.gains.ki > r.gains.ki, "derivative action allows more integral gain");

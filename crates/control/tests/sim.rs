@@ -28,15 +28,41 @@ fn table_5_2_reproduced_from_the_thesis_gains() {
     let f = fixture();
     // (plant, kp, ki, kd, N, rise ± tol, settling ± tol, overshoot ± tol) from the issue
     let rows = [
-        ("tf21_sys", 1.6e-7, 3.2e-8, -6.1e-8, 1.0, (1.44, 0.05), (12.4, 0.3), (13.2, 0.5)),
-        ("tf71", -2.3e-7, -2.2e-9, -1.3e-6, 1.0, (154.0, 3.0), (574.0, 10.0), (7.9, 0.5)),
+        (
+            "tf21_sys",
+            1.6e-7,
+            3.2e-8,
+            -6.1e-8,
+            1.0,
+            (1.44, 0.05),
+            (12.4, 0.3),
+            (13.2, 0.5),
+        ),
+        (
+            "tf71",
+            -2.3e-7,
+            -2.2e-9,
+            -1.3e-6,
+            1.0,
+            (154.0, 3.0),
+            (574.0, 10.0),
+            (7.9, 0.5),
+        ),
     ];
     for (name, kp, ki, kd, n, rise, settle, os) in rows {
         let g = PidGains::with_n(kp, ki, kd, n).unwrap();
         let si = closed_loop_step_info(&plant(name), &g, 40001).unwrap().expect("stable");
         assert!((si.rise_time - rise.0).abs() <= rise.1, "{name}: rise {}", si.rise_time);
-        assert!((si.settling_time - settle.0).abs() <= settle.1, "{name}: settling {}", si.settling_time);
-        assert!((si.overshoot - os.0).abs() <= os.1, "{name}: overshoot {}", si.overshoot);
+        assert!(
+            (si.settling_time - settle.0).abs() <= settle.1,
+            "{name}: settling {}",
+            si.settling_time
+        );
+        assert!(
+            (si.overshoot - os.0).abs() <= os.1,
+            "{name}: overshoot {}",
+            si.overshoot
+        );
         // and against python-control's step_info on the same loop
         let pc = &f["table52"][name]["step_info"];
         assert!((si.rise_time - pc["RiseTime"].as_f64().unwrap()).abs() < 0.01 * si.rise_time);
@@ -46,9 +72,17 @@ fn table_5_2_reproduced_from_the_thesis_gains() {
     let pi = PidGains::with_n(-8.8e-9, -1.9e-10, 0.0, 0.0).unwrap();
     assert!(closed_loop_step_info(&plant("tf051"), &pi, 1001).unwrap().is_none());
     let t = closed_loop(&plant("tf051"), &pi).unwrap();
-    let worst = t.poles().unwrap().iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+    let worst = t
+        .poles()
+        .unwrap()
+        .iter()
+        .map(|p| p.re)
+        .fold(f64::NEG_INFINITY, f64::max);
     let expect = f["table52"]["tf051"]["max_pole_real"].as_f64().unwrap();
-    assert!((worst - expect).abs() < 1e-6 * expect.abs().max(1e-3), "{worst} vs {expect}");
+    assert!(
+        (worst - expect).abs() < 1e-6 * expect.abs().max(1e-3),
+        "{worst} vs {expect}"
+    );
 }
 
 #[test]
@@ -59,7 +93,14 @@ fn sampled_loop_matches_the_continuous_step_for_small_ts() {
     let mut pl = SsPlant::new(cefas_lti::convert::tf2ss(&p).unwrap());
     let mut c = DiscretePid::new(DiscretePidParams::new(g, 0.001)).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let res = simulate(&mut pl, &mut c, &[Reference::step(0.0, 1.0)], &SimOptions::new(10.0), &mut rng).unwrap();
+    let res = simulate(
+        &mut pl,
+        &mut c,
+        &[Reference::step(0.0, 1.0)],
+        &SimOptions::new(10.0),
+        &mut rng,
+    )
+    .unwrap();
     for k in 0..t.len() {
         assert!((res.y[0][k * 10] - y[k]).abs() < 5e-3, "t = {}", t[k]);
     }
@@ -78,7 +119,11 @@ fn noise_is_seeded_and_disturbances_are_rejected() {
         let mut c = DiscretePid::new(DiscretePidParams::new(g, 0.01)).unwrap();
         let mut o = SimOptions::new(30.0).limits(-5.0, 5.0);
         o.noise_std = vec![0.01];
-        o.input_disturbance = vec![Reference::Step { t0: 15.0, from: 0.0, to: 0.5 }];
+        o.input_disturbance = vec![Reference::Step {
+            t0: 15.0,
+            from: 0.0,
+            to: 0.5,
+        }];
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         simulate(&mut pl, &mut c, &[Reference::step(1.0, 1.0)], &o, &mut rng).unwrap()
     };
@@ -94,11 +139,18 @@ fn noise_is_seeded_and_disturbances_are_rejected() {
 
 #[test]
 fn reference_profiles() {
-    let r = Reference::Ramp { t0: 1.0, start: 0.0, slope: 2.0, end: Some(3.0) };
+    let r = Reference::Ramp {
+        t0: 1.0,
+        start: 0.0,
+        slope: 2.0,
+        end: Some(3.0),
+    };
     assert_eq!(r.value(0.5), 0.0);
     assert_eq!(r.value(2.0), 2.0);
     assert_eq!(r.value(10.0), 3.0);
-    let s = Reference::Sequence { points: vec![(0.0, 1.0), (5.0, 2.0), (7.0, -1.0)] };
+    let s = Reference::Sequence {
+        points: vec![(0.0, 1.0), (5.0, 2.0), (7.0, -1.0)],
+    };
     assert_eq!(s.value(4.9), 1.0);
     assert_eq!(s.value(6.0), 2.0);
     assert_eq!(s.value(8.0), -1.0);
@@ -112,7 +164,11 @@ fn reference_profiles() {
     let e = Reference::from_file(&dir).unwrap_err().to_string();
     assert!(e.contains("line 2"), "{e}");
     std::fs::remove_file(&dir).ok();
-    assert!(Reference::Sequence { points: vec![(1.0, 0.0), (0.5, 1.0)] }.validate().is_err());
+    assert!(Reference::Sequence {
+        points: vec![(1.0, 0.0), (0.5, 1.0)]
+    }
+    .validate()
+    .is_err());
 }
 
 #[test]
@@ -147,7 +203,10 @@ mod line {
         let line = Line::new(&PlantParams::default()).unwrap();
         let tr = trim(&line, P0).unwrap();
         let lin = cefas_lti::convert::ss2tf(&linearize(&line, &tr).unwrap()).unwrap();
-        let opts = TuneOptions { max_crossover: Some(0.05 * std::f64::consts::PI / TS), ..Default::default() };
+        let opts = TuneOptions {
+            max_crossover: Some(0.05 * std::f64::consts::PI / TS),
+            ..Default::default()
+        };
         let r = pidtune(&lin, kind, &opts).unwrap();
         assert!(r.report.stable && r.report.phase_margin >= 59.5);
         let pos = line.actuator().actuator().position_index();
@@ -162,13 +221,32 @@ mod line {
         o.x0 = Some(x0.to_vec());
         o.record_states = true;
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        simulate(&mut l, &mut c, &[Reference::Step { t0: 0.0, from: P0, to: P0 + step }], &o, &mut rng).unwrap()
+        simulate(
+            &mut l,
+            &mut c,
+            &[Reference::Step {
+                t0: 0.0,
+                from: P0,
+                to: P0 + step,
+            }],
+            &o,
+            &mut rng,
+        )
+        .unwrap()
     }
 
     #[test]
     fn tuned_pid_holds_the_limits_and_settles_a_10_percent_step() {
         let (line, x0, g, pos) = setup(PidType::PD);
-        let res = run(&line, &x0, &g, 0.1 * P0, AntiWindup::BackCalculation { tt: None }, 6.0, 10.0);
+        let res = run(
+            &line,
+            &x0,
+            &g,
+            0.1 * P0,
+            AntiWindup::BackCalculation { tt: None },
+            6.0,
+            10.0,
+        );
         let si = cefas_control::metrics::step_info(&res.t, &res.y[0], P0, 1.1 * P0).unwrap();
         eprintln!("nonlinear line, PD, 10 % step: {si:?}");
         assert!(si.settling_time < 3.0, "settling {} s", si.settling_time);
@@ -178,7 +256,15 @@ mod line {
         assert!(res.x.iter().all(|x| (0.0..=stroke).contains(&x[pos])));
         // PIDF (the thesis' structure) also settles, with the overshoot of a type-2 loop
         let (_, _, g, _) = setup(PidType::PIDF);
-        let res = run(&line, &x0, &g, 0.1 * P0, AntiWindup::BackCalculation { tt: None }, 6.0, 10.0);
+        let res = run(
+            &line,
+            &x0,
+            &g,
+            0.1 * P0,
+            AntiWindup::BackCalculation { tt: None },
+            6.0,
+            10.0,
+        );
         let si = cefas_control::metrics::step_info(&res.t, &res.y[0], P0, 1.1 * P0).unwrap();
         eprintln!("nonlinear line, PIDF, 10 % step: {si:?}");
         assert!(si.settling_time.is_finite() && res.u[0].iter().all(|u| u.abs() <= 10.0));
@@ -195,7 +281,11 @@ mod line {
         let bc = run(&line, &x0, &g, step, AntiWindup::BackCalculation { tt: None }, 6.0, lim);
         let cl = run(&line, &x0, &g, step, AntiWindup::Clamping, 6.0, lim);
         assert!(none.saturation_fraction() > 0.02, "the step must saturate the supply");
-        let os = |r: &SimResult| cefas_control::metrics::step_info(&r.t, &r.y[0], P0, P0 + step).unwrap().overshoot;
+        let os = |r: &SimResult| {
+            cefas_control::metrics::step_info(&r.t, &r.y[0], P0, P0 + step)
+                .unwrap()
+                .overshoot
+        };
         let (a, b, c) = (os(&none), os(&bc), os(&cl));
         eprintln!("saturated step overshoot: none {a} %, back-calculation {b} %, clamping {c} %");
         assert!(a >= 3.0 * b, "overshoot without {a} %, with back-calculation {b} %");

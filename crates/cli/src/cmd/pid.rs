@@ -1,15 +1,314 @@
-//! `cefas pid` (being written).
+//! `cefas pid`: automatic PID tuning (`tune`) and evaluation of given gains (`eval`) on a model file.
 
-use crate::common::CommonArgs;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use cefas_control::pidtune::{self, LoopReport, MigoOptions, TuneResult};
+use cefas_control::sim::closed_loop_step_info;
+use cefas_control::{PidGains, PidType, TuneOptions};
+use cefas_lti::Tf;
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use crate::common::{input_error, jf, print_json, read_config, read_model, CommonArgs};
 
 /// Arguments of `cefas pid`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    #[command(subcommand)]
+    cmd: PidCmd,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum PidCmd {
+    /// Tune a P/I/PI/PD/PID/PIDF controller for a SISO continuous-time model.
+    Tune(TuneArgs),
+    /// Evaluate given parallel-form gains: closed-loop stability, step information, margins.
+    Eval(EvalArgs),
+}
+
+/// `cefas pid tune` arguments.
+#[derive(Debug, clap::Args)]
+struct TuneArgs {
+    /// Model file (JSON, `{"tf": {...}}` or `{"ss": {...}}`).
+    model: PathBuf,
+    /// Controller type: p, i, pi, pd, pid, pidf.
+    #[arg(long = "type", value_name = "TYPE")]
+    kind: Option<String>,
+    /// Target phase margin in degrees (default 60).
+    #[arg(long)]
+    phase_margin: Option<f64>,
+    /// Fixed crossover frequency in rad/s (default: chosen automatically).
+    #[arg(long)]
+    crossover: Option<f64>,
+    /// Tuning method: pidtune (phase margin at crossover), migo (max Ki s.t. Ms <= --ms-max), simc.
+    #[arg(long)]
+    method: Option<String>,
+    /// Peak-sensitivity bound (pidtune default 2.0, migo default 1.4).
+    #[arg(long)]
+    ms_max: Option<f64>,
     #[command(flatten)]
     common: CommonArgs,
 }
 
+/// `cefas pid eval` arguments.
+#[derive(Debug, clap::Args)]
+struct EvalArgs {
+    /// Model file (JSON).
+    model: PathBuf,
+    /// Proportional gain.
+    #[arg(long, allow_hyphen_values = true)]
+    kp: Option<f64>,
+    /// Integral gain.
+    #[arg(long, allow_hyphen_values = true)]
+    ki: Option<f64>,
+    /// Derivative gain.
+    #[arg(long, allow_hyphen_values = true)]
+    kd: Option<f64>,
+    /// Derivative filter coefficient N (Tf = 1/N; 0: no filter, allowed only with kd = 0).
+    #[arg(long)]
+    n: Option<f64>,
+    #[command(flatten)]
+    common: CommonArgs,
+}
+
+/// TOML keys of `cefas pid tune --config`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TuneConfig {
+    #[serde(rename = "type")]
+    kind: Option<String>,
+    phase_margin: Option<f64>,
+    crossover: Option<f64>,
+    method: Option<String>,
+    ms_max: Option<f64>,
+    filter_divisor: Option<f64>,
+}
+
+/// TOML keys of `cefas pid eval --config`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EvalConfig {
+    kp: Option<f64>,
+    ki: Option<f64>,
+    kd: Option<f64>,
+    n: Option<f64>,
+}
+
 /// Runs `cefas pid`.
-pub fn run(_args: Args) -> anyhow::Result<()> {
-    anyhow::bail!("`cefas pid` is not available in this build yet")
+pub fn run(args: Args) -> anyhow::Result<()> {
+    match args.cmd {
+        PidCmd::Tune(a) => tune(a),
+        PidCmd::Eval(a) => eval(a),
+    }
+}
+
+/// The SISO continuous-time transfer function of a model file (input error otherwise).
+pub fn siso_tf(path: &std::path::Path) -> anyhow::Result<Tf> {
+    let m = read_model(path)?;
+    if !m.is_siso() {
+        return Err(input_error(format!(
+            "{}: PID tuning needs a SISO model",
+            path.display()
+        )));
+    }
+    if !m.domain().is_continuous() {
+        return Err(input_error(format!(
+            "{}: PID tuning needs a continuous-time model",
+            path.display()
+        )));
+    }
+    m.to_tf().map_err(|e| input_error(format!("{}: {e}", path.display())))
+}
+
+/// Margins and stability as JSON.
+pub fn report_json(r: &LoopReport) -> Value {
+    json!({
+        "stable": r.stable,
+        "crossover": jf(r.crossover),
+        "phase_margin": jf(r.phase_margin),
+        "gain_margin": jf(r.gain_margin),
+        "gain_margin_db": jf(20.0 * r.gain_margin.log10()),
+        "gain_margin_freq": jf(r.gain_margin_freq),
+        "ms": jf(r.ms),
+        "ms_freq": jf(r.ms_freq),
+        "gain_crossovers": r.gain_crossovers.iter().map(|&w| jf(w)).collect::<Vec<_>>(),
+        "closed_loop_rhp_poles": r.closed_loop_rhp_poles,
+        "open_loop_rhp_poles": r.open_loop_rhp_poles,
+        "encirclements": r.encirclements,
+    })
+}
+
+/// Step information as JSON (`null` when the loop is unstable).
+pub fn step_info_json(si: &Option<cefas_control::metrics::StepInfo>) -> Value {
+    match si {
+        None => Value::Null,
+        Some(s) => json!({
+            "rise_time": jf(s.rise_time),
+            "settling_time": jf(s.settling_time),
+            "overshoot": jf(s.overshoot),
+            "undershoot": jf(s.undershoot),
+            "peak": jf(s.peak),
+            "peak_time": jf(s.peak_time),
+            "steady_state": jf(s.steady_state),
+        }),
+    }
+}
+
+fn tune(a: TuneArgs) -> anyhow::Result<()> {
+    let cfg: TuneConfig = match &a.common.config {
+        Some(p) => read_config(p)?,
+        None => TuneConfig::default(),
+    };
+    let plant = siso_tf(&a.model)?;
+    let kind_s = a.kind.or(cfg.kind).unwrap_or_else(|| "pidf".into());
+    let kind = PidType::parse(&kind_s).map_err(|e| input_error(format!("--type: {e}")))?;
+    let method = a.method.or(cfg.method).unwrap_or_else(|| "pidtune".into());
+    let mut opts = TuneOptions::default();
+    if let Some(pm) = a.phase_margin.or(cfg.phase_margin) {
+        opts.phase_margin = pm;
+    }
+    opts.crossover = a.crossover.or(cfg.crossover);
+    if let Some(n) = cfg.filter_divisor {
+        opts.filter_divisor = n;
+    }
+    let ms_max = a.ms_max.or(cfg.ms_max);
+    if let Some(m) = ms_max {
+        opts.ms_max = m;
+    }
+    let result: TuneResult = match method.as_str() {
+        "pidtune" => pidtune::pidtune(&plant, kind, &opts),
+        "migo" => {
+            let mut mo = MigoOptions::default();
+            if let Some(m) = ms_max {
+                mo.ms_max = m;
+            }
+            pidtune::migo(&plant, kind, &mo)
+        }
+        "simc" => {
+            let second = matches!(kind, PidType::PID | PidType::PIDF);
+            pidtune::half_rule(&plant, second).and_then(|m| {
+                let g = pidtune::simc(&m, None, second)?;
+                let report = pidtune::analyze_loop(&plant, &g)?;
+                Ok(TuneResult {
+                    kind,
+                    gains: g,
+                    design_crossover: f64::NAN,
+                    report,
+                    notes: vec![format!(
+                        "SIMC from the half rule: k = {:.4e}, tau1 = {:.4e}, tau2 = {:.4e}, theta = {:.4e}",
+                        m.k, m.tau1, m.tau2, m.theta
+                    )],
+                })
+            })
+        }
+        other => {
+            return Err(input_error(format!(
+                "--method: unknown `{other}` (pidtune, migo, simc)"
+            )))
+        }
+    }
+    .map_err(|e| match e {
+        cefas_control::ControlError::InvalidParameter { .. } => input_error(e.to_string()),
+        other => anyhow::Error::new(other),
+    })
+    .context("tuning failed")?;
+    let g = result.gains;
+    let si = closed_loop_step_info(&plant, &g, 20001).unwrap_or(None);
+    let r = &result.report;
+    if a.common.json {
+        let mut v = json!({
+            "type": kind.name(),
+            "method": method,
+            "kp": jf(g.kp),
+            "ki": jf(g.ki),
+            "kd": jf(g.kd),
+            "tf": jf(g.tf),
+            "n": jf(g.n()),
+            "crossover": jf(r.crossover),
+            "design_crossover": jf(result.design_crossover),
+            "phase_margin": jf(r.phase_margin),
+            "gain_margin": jf(r.gain_margin),
+            "ms": jf(r.ms),
+            "stable": r.stable,
+            "step_info": step_info_json(&si),
+            "notes": result.notes,
+        });
+        v["margins"] = report_json(r);
+        print_json(&v);
+    } else {
+        println!("{} controller ({method}) for {}", kind.name(), a.model.display());
+        println!("kp            {:.6e}", g.kp);
+        println!("ki            {:.6e}", g.ki);
+        println!("kd            {:.6e}", g.kd);
+        println!("tf            {:.6e}", g.tf);
+        println!("crossover     {:.6e} rad/s", r.crossover);
+        println!("phase_margin  {:.3} deg", r.phase_margin);
+        println!(
+            "gain_margin   {:.4e} ({:.2} dB)",
+            r.gain_margin,
+            20.0 * r.gain_margin.log10()
+        );
+        println!("ms            {:.4}", r.ms);
+        println!("stable        {}", r.stable);
+        if let Some(s) = si {
+            println!(
+                "step          rise {:.4e} s, settling {:.4e} s, overshoot {:.2} %",
+                s.rise_time, s.settling_time, s.overshoot
+            );
+        }
+        for n in &result.notes {
+            println!("note: {n}");
+        }
+    }
+    Ok(())
+}
+
+fn eval(a: EvalArgs) -> anyhow::Result<()> {
+    let cfg: EvalConfig = match &a.common.config {
+        Some(p) => read_config(p)?,
+        None => EvalConfig::default(),
+    };
+    let plant = siso_tf(&a.model)?;
+    let kp = a.kp.or(cfg.kp).unwrap_or(0.0);
+    let ki = a.ki.or(cfg.ki).unwrap_or(0.0);
+    let kd = a.kd.or(cfg.kd).unwrap_or(0.0);
+    let n = a.n.or(cfg.n).unwrap_or(if kd == 0.0 { 0.0 } else { 100.0 });
+    let g = PidGains::with_n(kp, ki, kd, n).map_err(|e| input_error(e.to_string()))?;
+    let rep = pidtune::analyze_loop(&plant, &g).map_err(|e| input_error(e.to_string()))?;
+    let si = if g.is_proper() {
+        closed_loop_step_info(&plant, &g, 20001)?
+    } else {
+        None
+    };
+    if a.common.json {
+        print_json(&json!({
+            "kp": jf(g.kp), "ki": jf(g.ki), "kd": jf(g.kd), "n": jf(g.n()), "tf": jf(g.tf),
+            "stable": rep.stable,
+            "step_info": step_info_json(&si),
+            "margins": report_json(&rep),
+        }));
+    } else {
+        println!("stable        {}", rep.stable);
+        match si {
+            Some(s) => println!(
+                "step_info     rise {:.4e} s, settling {:.4e} s, overshoot {:.2} %, peak {:.4} at {:.4e} s",
+                s.rise_time, s.settling_time, s.overshoot, s.peak, s.peak_time
+            ),
+            None => println!(
+                "step_info     none (closed loop unstable: {} RHP poles)",
+                rep.closed_loop_rhp_poles
+            ),
+        }
+        println!(
+            "margins       gm {:.4e} ({:.2} dB) at {:.4e} rad/s, pm {:.3} deg at {:.4e} rad/s, Ms {:.4}",
+            rep.gain_margin,
+            20.0 * rep.gain_margin.log10(),
+            rep.gain_margin_freq,
+            rep.phase_margin,
+            rep.crossover,
+            rep.ms
+        );
+    }
+    Ok(())
 }
