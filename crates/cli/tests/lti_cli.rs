@@ -12,7 +12,10 @@ fn write(dir: &tempfile::TempDir, name: &str, body: &str) -> PathBuf {
 }
 
 fn cefas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cefas")).args(args).output().expect("run cefas");
+    let out = Command::new(env!("CARGO_BIN_EXE_cefas"))
+        .args(args)
+        .output()
+        .expect("run cefas");
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -35,7 +38,16 @@ fn analyze_tf71_reports_the_thesis_facts() {
     let (code, out, err) = cefas(&["lti", "analyze", m.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let v = json(&out);
-    for key in ["poles", "zeros", "dc_gain", "stable", "controllable", "observable", "ctrb_rank", "obsv_rank"] {
+    for key in [
+        "poles",
+        "zeros",
+        "dc_gain",
+        "stable",
+        "controllable",
+        "observable",
+        "ctrb_rank",
+        "obsv_rank",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["poles"].as_array().unwrap().len(), 7);
@@ -51,7 +63,16 @@ fn analyze_tf71_reports_the_thesis_facts() {
     assert!((mg["gm_frequency"].as_f64().unwrap() / 0.5587811775751301 - 1.0).abs() < 1e-6);
     assert!((mg["pm_frequency"].as_f64().unwrap() / 3.508137641484184 - 1.0).abs() < 1e-6);
     let si = &v["step_info"];
-    for key in ["rise_time", "settling_time", "settling_min", "settling_max", "overshoot", "undershoot", "peak", "peak_time"] {
+    for key in [
+        "rise_time",
+        "settling_time",
+        "settling_min",
+        "settling_max",
+        "overshoot",
+        "undershoot",
+        "peak",
+        "peak_time",
+    ] {
         assert!(si.get(key).is_some(), "missing step_info.{key}");
     }
 }
@@ -60,7 +81,11 @@ fn analyze_tf71_reports_the_thesis_facts() {
 fn analyze_state_space_and_nulls() {
     let dir = tempfile::tempdir().unwrap();
     // Unstable: step_info is all null; 1/(s - 1) has GM 1 at w = 0 and no gain crossover (PM null).
-    let m = write(&dir, "u.json", r#"{"ss": {"a": [[1]], "b": [[1]], "c": [[1]], "d": [[0]]}, "ts": null}"#);
+    let m = write(
+        &dir,
+        "u.json",
+        r#"{"ss": {"a": [[1]], "b": [[1]], "c": [[1]], "d": [[0]]}, "ts": null}"#,
+    );
     let (code, out, err) = cefas(&["lti", "analyze", m.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let v = json(&out);

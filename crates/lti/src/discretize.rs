@@ -358,7 +358,9 @@ pub fn c2d_tf(tf: &Tf, ts: f64, method: C2dMethod) -> Result<Tf> {
 /// Errors when `Ad` has an eigenvalue on the closed negative real axis (no real logarithm: the discrete model
 /// is not the zoh image of any real continuous model), naming the eigenvalue.
 pub fn d2c(sys: &Ss) -> Result<Ss> {
-    let ts = sys.ts().ok_or_else(|| LtiError::invalid("d2c", "model is already continuous"))?;
+    let ts = sys
+        .ts()
+        .ok_or_else(|| LtiError::invalid("d2c", "model is already continuous"))?;
     let n = sys.n_states();
     let m = sys.n_inputs();
     for ev in linalg::eigenvalues(sys.a())? {
@@ -395,6 +397,7 @@ pub fn d2c_tf(tf: &Tf) -> Result<Tf> {
 }
 
 /// Gauss-Legendre nodes (on [0, 1]) and weights for the [8/8] Pade approximant of `log(1 + x)`.
+#[allow(clippy::excessive_precision)]
 const GL8: [(f64, f64); 4] = [
     (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
     (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
@@ -408,7 +411,11 @@ const GL8: [(f64, f64); 4] = [
 pub fn logm(a: &Mat) -> Result<Mat> {
     let n = a.nrows();
     if a.ncols() != n {
-        return Err(LtiError::dim("logm", "a square matrix", format!("{}x{}", a.nrows(), a.ncols())));
+        return Err(LtiError::dim(
+            "logm",
+            "a square matrix",
+            format!("{}x{}", a.nrows(), a.ncols()),
+        ));
     }
     if !linalg::all_finite(a) {
         return Err(LtiError::NonFinite {

@@ -8,8 +8,11 @@ use cefas_lti::{Ss, Tf};
 use serde_json::Value;
 
 fn fixture() -> Value {
-    let s = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/response_discretize.json"))
-        .expect("fixture");
+    let s = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/response_discretize.json"
+    ))
+    .expect("fixture");
     serde_json::from_str(&s).expect("json")
 }
 
@@ -150,7 +153,10 @@ fn d2c_inverts_zoh_and_matches_scipy_logm() {
         // Against the original continuous model too.
         let ea0 = rel_err(sc.a(), &mat(&case["a"]));
         worst = worst.max(ea).max(eb);
-        assert!(ea < 1e-8 && eb < 1e-8 && ea0 < 1e-8, "{name}: d2c errors A {ea:.2e} B {eb:.2e} (vs original {ea0:.2e})");
+        assert!(
+            ea < 1e-8 && eb < 1e-8 && ea0 < 1e-8,
+            "{name}: d2c errors A {ea:.2e} B {eb:.2e} (vs original {ea0:.2e})"
+        );
     }
     eprintln!("d2c: worst relative error vs scipy logm {worst:.2e}");
 }
@@ -176,7 +182,9 @@ fn logm_of_rotation_and_expm_roundtrip() {
     let r = Mat::from_fn(2, 2, |i, j| [[th.cos(), -th.sin()], [th.sin(), th.cos()]][i][j]);
     let l = logm(&r).unwrap();
     assert!((l[(0, 1)] + th).abs() < 1e-14 && (l[(1, 0)] - th).abs() < 1e-14 && l[(0, 0)].abs() < 1e-14);
-    let a = Mat::from_fn(3, 3, |i, j| [[-1.0, 2.0, 0.1], [0.0, -3.0, 1.0], [0.5, 0.0, -0.2]][i][j]);
+    let a = Mat::from_fn(3, 3, |i, j| {
+        [[-1.0, 2.0, 0.1], [0.0, -3.0, 1.0], [0.5, 0.0, -0.2]][i][j]
+    });
     let back = logm(&expm(&a).unwrap()).unwrap();
     assert!(rel_err(&back, &a) < 1e-12);
 }
@@ -185,8 +193,13 @@ fn logm_of_rotation_and_expm_roundtrip() {
 fn c2d_errors_name_the_problem() {
     let sys = Ss::from_rows(&[vec![-2.0]], &[vec![1.0]], &[vec![1.0]], &[vec![1.0]]).unwrap();
     assert!(c2d(&sys, -1.0, C2dMethod::Zoh).unwrap_err().to_string().contains("ts"));
-    assert!(c2d(&sys, 0.1, C2dMethod::Impulse).unwrap_err().to_string().contains("D = 0"));
-    let e = c2d(&sys, 0.1, C2dMethod::Tustin { prewarp: Some(100.0) }).unwrap_err().to_string();
+    assert!(c2d(&sys, 0.1, C2dMethod::Impulse)
+        .unwrap_err()
+        .to_string()
+        .contains("D = 0"));
+    let e = c2d(&sys, 0.1, C2dMethod::Tustin { prewarp: Some(100.0) })
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("prewarp"), "{e}");
     let d = c2d(&sys, 0.1, C2dMethod::Zoh).unwrap();
     assert!(c2d(&d, 0.1, C2dMethod::Zoh).is_err());

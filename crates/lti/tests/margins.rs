@@ -20,7 +20,9 @@ fn num(v: &Value, inf: bool) -> f64 {
 }
 
 fn same(a: f64, b: f64, tol: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || (a.is_infinite() && b.is_infinite() && a.signum() == b.signum()) || (a - b).abs() <= tol * b.abs().max(1e-12)
+    (a.is_nan() && b.is_nan())
+        || (a.is_infinite() && b.is_infinite() && a.signum() == b.signum())
+        || (a - b).abs() <= tol * b.abs().max(1e-12)
 }
 
 fn list(v: &Value) -> Vec<f64> {
@@ -55,7 +57,11 @@ fn minimum_margins_match_stability_margins() {
             let tol = if k == "wms" { 1e-4 } else { 1e-6 };
             assert!(same(ours, r, tol), "{name} {k}: {ours} vs python-control {r}\n{am:?}");
         }
-        assert_eq!(am.closed_loop_stable, case["closed_loop_stable"].as_bool().unwrap(), "{name}");
+        assert_eq!(
+            am.closed_loop_stable,
+            case["closed_loop_stable"].as_bool().unwrap(),
+            "{name}"
+        );
         n += 1;
     }
     assert!(n >= 25, "{n}");
@@ -68,14 +74,36 @@ fn all_crossings_match_returnall() {
         let name = case["name"].as_str().unwrap();
         let am = margins_of(case);
         for (ours_w, ours_v, rw, rv, what) in [
-            (&am.gm_frequencies, &am.gain_margins, "all_wpc", "all_gm", "phase crossovers"),
-            (&am.pm_frequencies, &am.phase_margins, "all_wgc", "all_pm", "gain crossovers"),
+            (
+                &am.gm_frequencies,
+                &am.gain_margins,
+                "all_wpc",
+                "all_gm",
+                "phase crossovers",
+            ),
+            (
+                &am.pm_frequencies,
+                &am.phase_margins,
+                "all_wgc",
+                "all_pm",
+                "gain crossovers",
+            ),
         ] {
             let (rw, rv) = (list(&case[rw]), list(&case[rv]));
             assert_eq!(ours_w.len(), rw.len(), "{name} {what}: {ours_w:?} vs {rw:?}");
             for k in 0..rw.len() {
-                assert!(same(ours_w[k], rw[k], 1e-6), "{name} {what} w: {} vs {}", ours_w[k], rw[k]);
-                assert!(same(ours_v[k], rv[k], 1e-6), "{name} {what} value: {} vs {}", ours_v[k], rv[k]);
+                assert!(
+                    same(ours_w[k], rw[k], 1e-6),
+                    "{name} {what} w: {} vs {}",
+                    ours_w[k],
+                    rw[k]
+                );
+                assert!(
+                    same(ours_v[k], rv[k], 1e-6),
+                    "{name} {what} value: {} vs {}",
+                    ours_v[k],
+                    rv[k]
+                );
             }
         }
     }
@@ -86,7 +114,9 @@ fn sensitivity_peaks_and_disk_margin_match_fine_grid() {
     let fx = fixture();
     let mut n = 0;
     for case in fx["cases"].as_array().unwrap() {
-        let Model::Tf(tf) = model_from_value(&case["model"]).unwrap() else { continue };
+        let Model::Tf(tf) = model_from_value(&case["model"]).unwrap() else {
+            continue;
+        };
         if tf.domain().is_discrete() {
             continue;
         }
@@ -99,8 +129,16 @@ fn sensitivity_peaks_and_disk_margin_match_fine_grid() {
             assert!(p.ms.is_infinite() || p.mt.is_infinite(), "{name}: {p:?}");
             continue;
         }
-        assert!(p.ms >= ms * (1.0 - 1e-9) && p.ms <= ms * (1.0 + 1e-6), "{name} Ms {} vs {ms}", p.ms);
-        assert!(p.mt >= mt * (1.0 - 1e-9) && p.mt <= mt * (1.0 + 1e-6), "{name} Mt {} vs {mt}", p.mt);
+        assert!(
+            p.ms >= ms * (1.0 - 1e-9) && p.ms <= ms * (1.0 + 1e-6),
+            "{name} Ms {} vs {ms}",
+            p.ms
+        );
+        assert!(
+            p.mt >= mt * (1.0 - 1e-9) && p.mt <= mt * (1.0 + 1e-6),
+            "{name} Mt {} vs {mt}",
+            p.mt
+        );
         let dm = disk_margin_tf(&tf).unwrap();
         if case["closed_loop_stable"].as_bool().unwrap() {
             let alpha = 2.0 / num(&case["st_peak"], true);

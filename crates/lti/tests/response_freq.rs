@@ -43,7 +43,12 @@ fn freqresp_matches_python_control() {
                     let r = cefas_lti::C64::new(re[i][j][k], im[i][j][k]);
                     let e = (h[i][j][k] - r).norm() / r.norm().max(1e-300);
                     worst = worst.max(e);
-                    assert!(e < 1e-9, "{name} ({i},{j}) w = {}: {:?} vs {r:?} ({e:.2e})", w[k], h[i][j][k]);
+                    assert!(
+                        e < 1e-9,
+                        "{name} ({i},{j}) w = {}: {:?} vs {r:?} ({e:.2e})",
+                        w[k],
+                        h[i][j][k]
+                    );
                 }
             }
         }
@@ -67,7 +72,13 @@ fn bode_magnitude_and_unwrapped_phase_match() {
         let (rm, rp) = (v1(mag), v1(&case["phase_deg"]));
         for k in 0..w.len() {
             assert!((b.mag[k] - rm[k]).abs() <= 1e-9 * rm[k], "{name} mag at {}", w[k]);
-            assert!((b.phase_deg[k] - rp[k]).abs() <= 1e-7, "{name} phase at {}: {} vs {}", w[k], b.phase_deg[k], rp[k]);
+            assert!(
+                (b.phase_deg[k] - rp[k]).abs() <= 1e-7,
+                "{name} phase at {}: {} vs {}",
+                w[k],
+                b.phase_deg[k],
+                rp[k]
+            );
         }
         n += 1;
     }
@@ -80,7 +91,9 @@ fn default_frequency_range_matches_python_control() {
     let mut n = 0;
     for case in fx["cases"].as_array().unwrap() {
         let Some(d) = case.get("default_w") else { continue };
-        let Model::Tf(tf) = model_from_value(&case["model"]).unwrap() else { continue };
+        let Model::Tf(tf) = model_from_value(&case["model"]).unwrap() else {
+            continue;
+        };
         if tf.domain().is_discrete() {
             // python-control maps discrete roots by |ln |z|| / T (magnitude only, its "TODO: improve"); we use
             // the complex |ln z| / T, so discrete ranges differ by design.
@@ -89,7 +102,12 @@ fn default_frequency_range_matches_python_control() {
         let w = default_frequencies_tf(&tf).unwrap();
         let (lo, hi, len) = (d[0].as_f64().unwrap(), d[1].as_f64().unwrap(), d[2].as_u64().unwrap());
         assert!((w[0] / lo - 1.0).abs() < 1e-12, "{}: {} vs {lo}", case["name"], w[0]);
-        assert!((w[w.len() - 1] / hi - 1.0).abs() < 1e-12, "{}: {} vs {hi}", case["name"], w[w.len() - 1]);
+        assert!(
+            (w[w.len() - 1] / hi - 1.0).abs() < 1e-12,
+            "{}: {} vs {hi}",
+            case["name"],
+            w[w.len() - 1]
+        );
         assert_eq!(w.len() as u64, len);
         n += 1;
     }

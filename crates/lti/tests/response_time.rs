@@ -104,7 +104,11 @@ fn lsim_matches_scipy_and_forced_response() {
         } else {
             lsim(&ss, &u, &t, x0.as_deref(), Hold::Foh, false).unwrap()
         };
-        let keys: &[&str] = if ss.ts().is_some() { &["y_foh"] } else { &["y_foh", "y_foh_control"] };
+        let keys: &[&str] = if ss.ts().is_some() {
+            &["y_foh"]
+        } else {
+            &["y_foh", "y_foh_control"]
+        };
         for key in keys {
             for (o, r) in v2(&ls[*key]).iter().enumerate() {
                 let e = rel(&foh.y[o], r);
@@ -162,7 +166,12 @@ fn automatic_horizon_is_close_to_python_control() {
             // python-control 0.10.1 classifies every discrete pole with Re z < 1 as an integrator (the test
             // `p.real - 1 < sqrt_eps` lacks an abs) and so always multiplies by 5; we use the continuous rules on
             // s = ln(z)/T instead and only check the 0.1 % decay of the slowest pole is covered.
-            let slow = ss.poles().unwrap().iter().map(|z| (z.norm().ln() / ss.ts().unwrap()).abs()).fold(f64::INFINITY, f64::min);
+            let slow = ss
+                .poles()
+                .unwrap()
+                .iter()
+                .map(|z| (z.norm().ln() / ss.ts().unwrap()).abs())
+                .fold(f64::INFINITY, f64::min);
             assert!(ours >= 1000f64.ln() / slow * 0.999, "{name}: {ours}");
             continue;
         }
@@ -171,7 +180,10 @@ fn automatic_horizon_is_close_to_python_control() {
             eprintln!("{name}: t_final {ours} vs python-control {reference}");
         }
         let ratio = ours / reference;
-        assert!((0.5..=2.0).contains(&ratio), "{name}: t_final {ours} vs python-control {reference}");
+        assert!(
+            (0.5..=2.0).contains(&ratio),
+            "{name}: t_final {ours} vs python-control {reference}"
+        );
         if (ratio - 1.0).abs() < 1e-6 {
             exact += 1;
         }
@@ -181,7 +193,10 @@ fn automatic_horizon_is_close_to_python_control() {
         assert!(tf > 0.0 && h > 0.0);
     }
     eprintln!("automatic horizon: {exact}/{total} equal to python-control's");
-    assert!(exact * 4 >= total * 3, "only {exact}/{total} horizons equal python-control's");
+    assert!(
+        exact * 4 >= total * 3,
+        "only {exact}/{total} horizons equal python-control's"
+    );
 }
 
 #[test]
@@ -195,11 +210,19 @@ fn nonuniform_grid_equals_uniform_pieces() {
     .unwrap();
     let t: Vec<f64> = (0..50).map(|k| (k as f64 * 0.1).powf(1.3)).collect();
     let u: Vec<f64> = t.iter().map(|x| (2.0 * x).sin()).collect();
-    let r = lsim(&ss, &[u.clone()], &t, None, Hold::Foh, false).unwrap();
+    let r = lsim(&ss, std::slice::from_ref(&u), &t, None, Hold::Foh, false).unwrap();
     // Interval by interval with one-step uniform grids.
     let mut x = vec![0.0, 0.0];
     for k in 0..t.len() - 1 {
-        let seg = lsim(&ss, &[vec![u[k], u[k + 1]]], &[t[k], t[k + 1]], Some(&x), Hold::Foh, true).unwrap();
+        let seg = lsim(
+            &ss,
+            &[vec![u[k], u[k + 1]]],
+            &[t[k], t[k + 1]],
+            Some(&x),
+            Hold::Foh,
+            true,
+        )
+        .unwrap();
         let xs = seg.x.unwrap();
         x = vec![xs[0][1], xs[1][1]];
         assert!((r.y[0][k + 1] - x[0]).abs() < 1e-12);
@@ -210,7 +233,10 @@ fn nonuniform_grid_equals_uniform_pieces() {
 fn bad_inputs_are_errors() {
     let ss = Ss::from_rows(&[vec![-1.0]], &[vec![1.0]], &[vec![1.0]], &[vec![0.0]]).unwrap();
     assert!(step(&ss, &[], false).is_err());
-    assert!(step(&ss, &[0.0, 0.2, 0.1], false).unwrap_err().to_string().contains("increasing"));
+    assert!(step(&ss, &[0.0, 0.2, 0.1], false)
+        .unwrap_err()
+        .to_string()
+        .contains("increasing"));
     assert!(lsim(&ss, &[vec![0.0; 3]], &[0.0, 0.1], None, Hold::Zoh, false)
         .unwrap_err()
         .to_string()
@@ -218,13 +244,9 @@ fn bad_inputs_are_errors() {
     assert!(lsim(&ss, &[vec![0.0, f64::NAN]], &[0.0, 0.1], None, Hold::Zoh, false).is_err());
     assert!(initial(&ss, &[1.0, 2.0], &[0.0, 0.1], false).is_err());
     assert!(time_vector(&ss, Some(-1.0), None, ResponseKind::Step).is_err());
-    let sd = Ss::discrete(
-        ss.a().clone(),
-        ss.b().clone(),
-        ss.c().clone(),
-        ss.d().clone(),
-        0.1,
-    )
-    .unwrap();
-    assert!(step(&sd, &[0.0, 0.2, 0.4], false).unwrap_err().to_string().contains("sample time"));
+    let sd = Ss::discrete(ss.a().clone(), ss.b().clone(), ss.c().clone(), ss.d().clone(), 0.1).unwrap();
+    assert!(step(&sd, &[0.0, 0.2, 0.4], false)
+        .unwrap_err()
+        .to_string()
+        .contains("sample time"));
 }

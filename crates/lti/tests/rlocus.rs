@@ -18,7 +18,9 @@ fn closed_loop_poles_match_root_locus_map() {
     let mut n = 0;
     for case in fx["cases"].as_array().unwrap() {
         let name = case["name"].as_str().unwrap();
-        let Model::Tf(tf) = model_from_value(&case["model"]).unwrap() else { continue };
+        let Model::Tf(tf) = model_from_value(&case["model"]).unwrap() else {
+            continue;
+        };
         let gains: Vec<f64> = serde_json::from_value(case["gains"].clone()).unwrap();
         let ours = rlocus_at(&tf, &gains).unwrap();
         for (g, row) in case["roots"].as_array().unwrap().iter().enumerate() {
@@ -29,7 +31,11 @@ fn closed_loop_poles_match_root_locus_map() {
                 .map(|z| C64::new(z[0].as_f64().unwrap_or(f64::INFINITY), z[1].as_f64().unwrap_or(0.0)))
                 .collect();
             let matched = match_roots(&r, &ours[g]);
-            let scale = r.iter().filter(|z| z.re.is_finite()).map(|z| z.norm()).fold(1.0f64, f64::max);
+            let scale = r
+                .iter()
+                .filter(|z| z.re.is_finite())
+                .map(|z| z.norm())
+                .fold(1.0f64, f64::max);
             for (idx, (a, b)) in r.iter().zip(&matched).enumerate() {
                 if a.re.is_infinite() {
                     assert!(b.re.is_infinite(), "{name} k = {}: {b:?} should be infinite", gains[g]);
@@ -37,9 +43,16 @@ fn closed_loop_poles_match_root_locus_map() {
                 }
                 // A root of multiplicity m is only determined to eps^(1/m) (both here and in numpy): isolated
                 // roots are compared one by one, clusters through the polynomial below.
-                let isolated = r.iter().enumerate().all(|(o, z)| o == idx || (z - a).norm() > 1e-2 * scale);
+                let isolated = r
+                    .iter()
+                    .enumerate()
+                    .all(|(o, z)| o == idx || (z - a).norm() > 1e-2 * scale);
                 if isolated {
-                    assert!((a - b).norm() <= 1e-6 * scale, "{name} k = {}: {b:?} vs {a:?}", gains[g]);
+                    assert!(
+                        (a - b).norm() <= 1e-6 * scale,
+                        "{name} k = {}: {b:?} vs {a:?}",
+                        gains[g]
+                    );
                 }
             }
             // The monic closed-loop polynomials built from both root sets agree.
@@ -49,7 +62,11 @@ fn closed_loop_poles_match_root_locus_map() {
             assert_eq!(pa.len(), pb.len(), "{name}");
             let cmax = pa.iter().fold(1.0f64, |m, c| m.max(c.abs()));
             for (x, y) in pa.iter().zip(&pb) {
-                assert!((x - y).abs() <= 1e-9 * cmax, "{name} k = {}: polynomial {pb:?} vs {pa:?}", gains[g]);
+                assert!(
+                    (x - y).abs() <= 1e-9 * cmax,
+                    "{name} k = {}: polynomial {pb:?} vs {pa:?}",
+                    gains[g]
+                );
             }
         }
         n += 1;
@@ -66,7 +83,10 @@ fn branches_are_continuous_and_dense_at_breakaway() {
     assert!((bp[0].0 - 1.0).abs() < 1e-12 && (bp[0].1 - C64::new(-1.0, 0.0)).norm() < 1e-12);
     let rl = rlocus(&l).unwrap();
     assert!(rl.gains.windows(2).all(|w| w[1] > w[0]));
-    assert!(rl.gains.iter().any(|&k| (k - 1.0).abs() < 1e-12), "breakaway gain is on the grid");
+    assert!(
+        rl.gains.iter().any(|&k| (k - 1.0).abs() < 1e-12),
+        "breakaway gain is on the grid"
+    );
     // Continuity: successive points on a branch never jump by more than 5 % of the root scale (+ margin).
     for g in 1..rl.gains.len() {
         for b in 0..2 {

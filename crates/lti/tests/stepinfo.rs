@@ -7,8 +7,11 @@ use cefas_lti::Tf;
 use serde_json::Value;
 
 fn fixture() -> Value {
-    let s = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/response_stepinfo.json"))
-        .expect("fixture");
+    let s = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/response_stepinfo.json"
+    ))
+    .expect("fixture");
     serde_json::from_str(&s).expect("json")
 }
 
@@ -29,13 +32,19 @@ fn stepinfo_matches_fine_grid_reference() {
         if !case["stable"].as_bool().unwrap() {
             for row in &info {
                 for si in row {
-                    assert!(si.rise_time.is_nan() && si.settling_time.is_nan() && si.peak.is_nan(), "{name}: {si:?}");
+                    assert!(
+                        si.rise_time.is_nan() && si.settling_time.is_nan() && si.peak.is_nan(),
+                        "{name}: {si:?}"
+                    );
                 }
             }
             continue;
         }
         for ch in case["channels"].as_array().unwrap() {
-            let (i, j) = (ch["output"].as_u64().unwrap() as usize, ch["input"].as_u64().unwrap() as usize);
+            let (i, j) = (
+                ch["output"].as_u64().unwrap() as usize,
+                ch["input"].as_u64().unwrap() as usize,
+            );
             let si: StepInfo = info[i][j];
             let yf = ch["y_final"].as_f64().unwrap();
             let tfinal = ch["t_final"].as_f64().unwrap();
@@ -48,7 +57,10 @@ fn stepinfo_matches_fine_grid_reference() {
                 if r != 0.0 && e > worst.0 {
                     worst = (e, format!("{name} y{i}u{j} {field}"));
                 }
-                assert!(close(ours, r, scale), "{name} y{i}u{j} {field}: {ours} vs reference {r}");
+                assert!(
+                    close(ours, r, scale),
+                    "{name} y{i}u{j} {field}: {ours} vs reference {r}"
+                );
             };
             check("rise_time", si.rise_time, tfinal);
             check("settling_time", si.settling_time, tfinal);
@@ -57,10 +69,18 @@ fn stepinfo_matches_fine_grid_reference() {
             if creeping {
                 // The bound reached as t -> inf is y_final; the reference's sampled value depends on its horizon
                 // and lies within half the settling band of it.
-                let (ours, key) = if yf > 0.0 { (si.settling_max, "settling_max") } else { (si.settling_min, "settling_min") };
+                let (ours, key) = if yf > 0.0 {
+                    (si.settling_max, "settling_max")
+                } else {
+                    (si.settling_min, "settling_min")
+                };
                 assert!((ours - yf).abs() <= 1e-12 * yf.abs(), "{name} {key}: {ours} vs {yf}");
                 assert!((ch[key].as_f64().unwrap() - yf).abs() <= 0.01 * yf.abs());
-                let (ours, key) = if yf > 0.0 { (si.settling_min, "settling_min") } else { (si.settling_max, "settling_max") };
+                let (ours, key) = if yf > 0.0 {
+                    (si.settling_min, "settling_min")
+                } else {
+                    (si.settling_max, "settling_max")
+                };
                 check(key, ours, yf.abs());
             } else {
                 check("settling_min", si.settling_min, yf.abs());
@@ -81,7 +101,10 @@ fn stepinfo_matches_fine_grid_reference() {
         }
     }
     assert!(checked >= 25, "only {checked} channels");
-    eprintln!("stepinfo: {checked} channels, worst relative deviation {:.2e} ({})", worst.0, worst.1);
+    eprintln!(
+        "stepinfo: {checked} channels, worst relative deviation {:.2e} ({})",
+        worst.0, worst.1
+    );
 }
 
 #[test]
@@ -119,7 +142,10 @@ fn data_form_and_options() {
         settling_threshold: 1.5,
         ..Default::default()
     };
-    assert!(stepinfo_data(&t, &y, 1.0, 0.0, &bad).unwrap_err().to_string().contains("settling_threshold"));
+    assert!(stepinfo_data(&t, &y, 1.0, 0.0, &bad)
+        .unwrap_err()
+        .to_string()
+        .contains("settling_threshold"));
     assert!(stepinfo_data(&t, &y[1..], 1.0, 0.0, &StepInfoOptions::default()).is_err());
     // Offset initial value: characteristics relative to y_init.
     let y2: Vec<f64> = y.iter().map(|v| 3.0 + 2.0 * v).collect();

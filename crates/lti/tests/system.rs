@@ -88,7 +88,7 @@ fn ss_plant_with_feedthrough_matches_states_and_held_output() {
     let nt = 30;
     let t: Vec<f64> = (0..nt).map(|k| k as f64 * 0.1).collect();
     let u: Vec<f64> = (0..nt).map(|k| k as f64 * 0.1).collect();
-    let r = lsim(&sys, &[u.clone()], &t, None, Hold::Zoh, true).unwrap();
+    let r = lsim(&sys, std::slice::from_ref(&u), &t, None, Hold::Zoh, true).unwrap();
     let xs = r.x.unwrap();
     let mut p = SsPlant::new(sys);
     let mut y = [0.0];

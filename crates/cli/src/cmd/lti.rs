@@ -261,11 +261,16 @@ fn time_response(a: TimeArgs, kind: ResponseKind) -> anyhow::Result<()> {
             println!("{}", row.join(","));
         }
     } else {
-        let y: Vec<Value> = r
-            .y
-            .iter()
-            .map(|row| Value::Array(row.iter().map(|s| Value::Array(s.iter().map(|v| jf(*v)).collect())).collect()))
-            .collect();
+        let y: Vec<Value> =
+            r.y.iter()
+                .map(|row| {
+                    Value::Array(
+                        row.iter()
+                            .map(|s| Value::Array(s.iter().map(|v| jf(*v)).collect()))
+                            .collect(),
+                    )
+                })
+                .collect();
         print_json(&json!({
             "kind": if kind == ResponseKind::Step { "step" } else { "impulse" },
             "t": t.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
@@ -298,11 +303,15 @@ fn bode_cmd(a: BodeArgs) -> anyhow::Result<()> {
     if let Some(ts) = ss.ts() {
         let nyq = std::f64::consts::PI / ts;
         if w_min >= nyq {
-            return Err(input_error(format!("--w-min {w_min} is above the Nyquist frequency {nyq}")));
+            return Err(input_error(format!(
+                "--w-min {w_min} is above the Nyquist frequency {nyq}"
+            )));
         }
     }
     let (lo, hi) = (w_min.log10(), w_max.log10());
-    let w: Vec<f64> = (0..n).map(|k| 10f64.powf(lo + (hi - lo) * k as f64 / (n - 1) as f64)).collect();
+    let w: Vec<f64> = (0..n)
+        .map(|k| 10f64.powf(lo + (hi - lo) * k as f64 / (n - 1) as f64))
+        .collect();
     let b = bode(&ss, &w).map_err(|e| lti_err("bode", e))?;
     if a.csv {
         let mut header = vec!["w".to_string()];

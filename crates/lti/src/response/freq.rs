@@ -54,7 +54,10 @@ pub struct Nyquist {
 fn check_w(w: &[f64]) -> Result<()> {
     check_finite("w", w)?;
     if let Some((k, v)) = w.iter().enumerate().find(|(_, v)| **v < 0.0) {
-        return Err(LtiError::invalid("w", format!("frequencies must be >= 0, w[{k}] = {v}")));
+        return Err(LtiError::invalid(
+            "w",
+            format!("frequencies must be >= 0, w[{k}] = {v}"),
+        ));
     }
     Ok(())
 }
@@ -162,7 +165,10 @@ fn bode_from(w: &[f64], h: &[C64]) -> Bode {
 /// Bode data of every channel, `out[i][j]`.
 pub fn bode(sys: &Ss, w: &[f64]) -> Result<Vec<Vec<Bode>>> {
     let f = freqresp(sys, w)?;
-    Ok(f.h.iter().map(|row| row.iter().map(|h| bode_from(w, h)).collect()).collect())
+    Ok(f.h
+        .iter()
+        .map(|row| row.iter().map(|h| bode_from(w, h)).collect())
+        .collect())
 }
 
 /// Bode data of a transfer function.
@@ -220,7 +226,9 @@ fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     if n < 2 {
         return vec![10f64.powf(a)];
     }
-    (0..n).map(|k| 10f64.powf(a + (b - a) * k as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|k| 10f64.powf(a + (b - a) * k as f64 / (n - 1) as f64))
+        .collect()
 }
 
 /// The decade range `(lo, hi)` (log10 of rad/s) of the features, one decade beyond each side rounded to the

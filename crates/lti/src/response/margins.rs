@@ -237,7 +237,8 @@ fn all_margins_loop(lp: &Loop) -> AllMargins {
             let z = (lp.eval)(wc);
             if (z.norm() - 1.0).abs() < 1e-6 {
                 out.pm_frequencies.push(wc);
-                out.phase_margins.push(z.im.atan2(z.re).to_degrees().rem_euclid(360.0) - 180.0);
+                out.phase_margins
+                    .push(z.im.atan2(z.re).to_degrees().rem_euclid(360.0) - 180.0);
             }
         }
         // Phase crossover.
@@ -311,7 +312,11 @@ fn sup_loop(lp: &Loop, g: &dyn Fn(C64) -> f64) -> (f64, f64) {
     let mut best_w = 0.0;
     // At w = 0 an integrator makes L infinite: use a huge finite value for the limit (S -> 0, T -> 1).
     let l0 = (lp.eval)(0.0);
-    let l0 = if l0.re.is_finite() && l0.im.is_finite() { l0 } else { C64::new(1e150, 0.0) };
+    let l0 = if l0.re.is_finite() && l0.im.is_finite() {
+        l0
+    } else {
+        C64::new(1e150, 0.0)
+    };
     let mut best = g(l0);
     if best.is_nan() {
         best = f64::NEG_INFINITY;
@@ -348,7 +353,9 @@ fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
     roots.extend(l.zeros()?);
     let feat = features(&roots, l.domain());
     if !l.is_proper() {
-        return Err(LtiError::Unsupported("margins of an improper loop transfer function".into()));
+        return Err(LtiError::Unsupported(
+            "margins of an improper loop transfer function".into(),
+        ));
     }
     let cl = poly::add(l.den(), l.num());
     let cl_roots = poly::roots(&cl)?;
@@ -386,17 +393,26 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
     // Closed loop A - B C / (1 + D).
     let d = l.d()[(0, 0)];
     if (1.0 + d).abs() < 1e-14 {
-        return Err(LtiError::invalid("loop", "1 + D = 0: the feedback loop is algebraically singular"));
+        return Err(LtiError::invalid(
+            "loop",
+            "1 + D = 0: the feedback loop is algebraically singular",
+        ));
     }
     let acl = l.a() - &crate::linalg::scale(&(l.b() * l.c()), 1.0 / (1.0 + d));
-    let closed_loop_stable = crate::linalg::eigenvalues(&acl)?.iter().all(|&p| l.domain().is_stable_pole(p));
+    let closed_loop_stable = crate::linalg::eigenvalues(&acl)?
+        .iter()
+        .all(|&p| l.domain().is_stable_pole(p));
     let dom = l.domain();
     Ok(Loop {
         eval: Box::new(move |w| eval_ss(l, eval_point(dom, w))[0]),
         feat,
         domain: dom,
         closed_loop_stable,
-        l_inf: if dom.is_continuous() { Some(C64::new(d, 0.0)) } else { None },
+        l_inf: if dom.is_continuous() {
+            Some(C64::new(d, 0.0))
+        } else {
+            None
+        },
     })
 }
 
@@ -440,7 +456,11 @@ fn disk(lp: &Loop) -> DiskMargin {
         alpha,
         frequency: w,
         gain_low: (2.0 - alpha) / (2.0 + alpha),
-        gain_high: if alpha >= 2.0 { f64::INFINITY } else { (2.0 + alpha) / (2.0 - alpha) },
+        gain_high: if alpha >= 2.0 {
+            f64::INFINITY
+        } else {
+            (2.0 + alpha) / (2.0 - alpha)
+        },
         phase_deg: (2.0 * (alpha / 2.0).atan()).to_degrees(),
     }
 }

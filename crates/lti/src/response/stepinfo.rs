@@ -92,7 +92,10 @@ impl StepInfoOptions {
     fn validate(&self) -> Result<()> {
         let st = self.settling_threshold;
         if !(st > 0.0 && st < 1.0) {
-            return Err(LtiError::invalid("settling_threshold", format!("must be in (0, 1), got {st}")));
+            return Err(LtiError::invalid(
+                "settling_threshold",
+                format!("must be in (0, 1), got {st}"),
+            ));
         }
         let (lo, hi) = self.rise_limits;
         if !(lo >= 0.0 && lo < hi && hi <= 1.0) {
@@ -120,9 +123,13 @@ fn characteristics(
         return out;
     }
     // Peak of |y - y_init| (refined around the best sample).
-    let (peak_t, peak_v) = refined_extreme(t, y, &mut |k, tt| (eval(k, tt) - y_init).abs(), &|v| {
-        (v - y_init).abs()
-    }, 0);
+    let (peak_t, peak_v) = refined_extreme(
+        t,
+        y,
+        &mut |k, tt| (eval(k, tt) - y_init).abs(),
+        &|v| (v - y_init).abs(),
+        0,
+    );
     out.peak = peak_v;
     out.peak_time = peak_t;
     let delta = y_final - y_init;

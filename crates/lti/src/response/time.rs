@@ -154,7 +154,13 @@ fn check_grid(t: &[f64]) -> Result<Option<f64>> {
         if t[k] <= t[k - 1] {
             return Err(LtiError::invalid(
                 "t",
-                format!("time grid must be strictly increasing: t[{}] = {} <= t[{}] = {}", k, t[k], k - 1, t[k - 1]),
+                format!(
+                    "time grid must be strictly increasing: t[{}] = {} <= t[{}] = {}",
+                    k,
+                    t[k],
+                    k - 1,
+                    t[k - 1]
+                ),
             ));
         }
     }
@@ -196,8 +202,8 @@ impl<'a> Engine<'a> {
     }
 
     fn mats(&mut self, h: f64) -> Result<&StepMats> {
-        if self.uniform.is_some() {
-            return Ok(self.uniform.as_ref().expect("checked"));
+        if let Some(m) = &self.uniform {
+            return Ok(m);
         }
         let key = h.to_bits();
         if !self.cache.contains_key(&key) {
@@ -382,7 +388,13 @@ pub fn step(sys: &Ss, t: &[f64], return_x: bool) -> Result<ChannelResponse> {
                 let mut yj = vec![vec![0.0; nt]; p];
                 let mut xj = vec![vec![0.0; nt]; n];
                 let u = move |_k: usize, l: usize| if l == j { 1.0 } else { 0.0 };
-                eng.run(t, &vec![0.0; n], &u, &mut yj, if return_x { Some(&mut xj) } else { None })?;
+                eng.run(
+                    t,
+                    &vec![0.0; n],
+                    &u,
+                    &mut yj,
+                    if return_x { Some(&mut xj) } else { None },
+                )?;
                 for i in 0..p {
                     y[i][j] = std::mem::take(&mut yj[i]);
                 }
@@ -394,7 +406,11 @@ pub fn step(sys: &Ss, t: &[f64], return_x: bool) -> Result<ChannelResponse> {
             }
         }
     }
-    Ok(ChannelResponse { t: t.to_vec(), y, x: xs })
+    Ok(ChannelResponse {
+        t: t.to_vec(),
+        y,
+        x: xs,
+    })
 }
 
 /// Impulse response of every input channel on `t` (see the module docs for the continuous and discrete
@@ -422,7 +438,13 @@ pub fn impulse(sys: &Ss, t: &[f64], return_x: bool) -> Result<ChannelResponse> {
             }
             Some(ts) => {
                 let u = move |k: usize, l: usize| if k == 0 && l == j { 1.0 / ts } else { 0.0 };
-                eng.run(t, &vec![0.0; n], &u, &mut yj, if return_x { Some(&mut xj) } else { None })?;
+                eng.run(
+                    t,
+                    &vec![0.0; n],
+                    &u,
+                    &mut yj,
+                    if return_x { Some(&mut xj) } else { None },
+                )?;
             }
         }
         for i in 0..p {
@@ -434,7 +456,11 @@ pub fn impulse(sys: &Ss, t: &[f64], return_x: bool) -> Result<ChannelResponse> {
             }
         }
     }
-    Ok(ChannelResponse { t: t.to_vec(), y, x: xs })
+    Ok(ChannelResponse {
+        t: t.to_vec(),
+        y,
+        x: xs,
+    })
 }
 
 /// Free response from the initial state `x0` (zero input).
@@ -482,7 +508,11 @@ pub fn lsim(
     let mut xs = if return_x { Some(vec![vec![0.0; nt]; n]) } else { None };
     let uf = |k: usize, j: usize| u[j][k];
     eng.run(t, &x0v, &uf, &mut y, xs.as_deref_mut())?;
-    Ok(TimeResponse { t: t.to_vec(), y, x: xs })
+    Ok(TimeResponse {
+        t: t.to_vec(),
+        y,
+        x: xs,
+    })
 }
 
 /// Step response of a transfer function (output `y[0]`).
@@ -490,7 +520,12 @@ pub fn step_tf(tf: &Tf, t: &[f64]) -> Result<TimeResponse> {
     let r = step(&tf2ss(tf)?, t, false)?;
     Ok(TimeResponse {
         t: r.t,
-        y: vec![r.y.into_iter().next().and_then(|v| v.into_iter().next()).unwrap_or_default()],
+        y: vec![r
+            .y
+            .into_iter()
+            .next()
+            .and_then(|v| v.into_iter().next())
+            .unwrap_or_default()],
         x: None,
     })
 }
@@ -500,7 +535,12 @@ pub fn impulse_tf(tf: &Tf, t: &[f64]) -> Result<TimeResponse> {
     let r = impulse(&tf2ss(tf)?, t, false)?;
     Ok(TimeResponse {
         t: r.t,
-        y: vec![r.y.into_iter().next().and_then(|v| v.into_iter().next()).unwrap_or_default()],
+        y: vec![r
+            .y
+            .into_iter()
+            .next()
+            .and_then(|v| v.into_iter().next())
+            .unwrap_or_default()],
         x: None,
     })
 }
@@ -626,7 +666,10 @@ pub fn default_horizon(sys: &Ss, kind: ResponseKind) -> Result<(f64, f64)> {
 pub fn time_vector(sys: &Ss, t_final: Option<f64>, dt: Option<f64>, kind: ResponseKind) -> Result<Vec<f64>> {
     if let Some(tf) = t_final {
         if !(tf.is_finite() && tf > 0.0) {
-            return Err(LtiError::invalid("t_final", format!("must be positive and finite, got {tf}")));
+            return Err(LtiError::invalid(
+                "t_final",
+                format!("must be positive and finite, got {tf}"),
+            ));
         }
     }
     if let Some(h) = dt {
