@@ -138,12 +138,13 @@ def main():
     ap.add_argument("--steps", type=int, default=5000)
     ap.add_argument("--threads", type=int, default=1, help="torch threads (1: fastest for tiny networks)")
     ap.add_argument("--cefas", help="path to the cefas binary: also run `cefas bench rl --json` in this run")
+    ap.add_argument("--cefas-steps", type=int, default=20000, help="timed steps per repetition for cefas")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     th.set_num_threads(a.threads)
     out = {}
     if a.cefas:
-        r = subprocess.run([a.cefas, "bench", "rl", "--json"], check=True, capture_output=True, text=True)
+        r = subprocess.run([a.cefas, "bench", "rl", "--json", "--steps", str(a.cefas_steps)], check=True, capture_output=True, text=True)
         out["cefas"] = json.loads(r.stdout)
     sps, wall = bench_sb3(a.steps)
     out["sb3"] = {
@@ -155,7 +156,7 @@ def main():
         "python": sys.version.split()[0],
     }
     if a.cefas:
-        r = subprocess.run([a.cefas, "bench", "rl", "--json"], check=True, capture_output=True, text=True)
+        r = subprocess.run([a.cefas, "bench", "rl", "--json", "--steps", str(a.cefas_steps)], check=True, capture_output=True, text=True)
         out["cefas_after"] = json.loads(r.stdout)
         best = max(out["cefas"]["steps_per_second"], out["cefas_after"]["steps_per_second"])
         out["ratio"] = best / sps
