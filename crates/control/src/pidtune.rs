@@ -713,7 +713,7 @@ pub fn find_stabilizing(
     points: usize,
 ) -> Result<(PidGains, LoopReport)> {
     let (lo, hi) = decades;
-    if !(lo < hi) || points < 2 {
+    if lo.is_nan() || hi.is_nan() || lo >= hi || points < 2 {
         return Err(ControlError::invalid(
             "decades",
             format!("{lo}..{hi}"),

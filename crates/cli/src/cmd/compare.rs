@@ -118,9 +118,8 @@ fn failed_row(plant: &str, who: &str, note: String) -> Row {
 fn line_row(line0: &Line, x0: &[f64], p0: f64, step: f64, ts: f64, who: &str, g: &PidGains) -> Row {
     let mut line = line0.clone();
     let mut run = || -> anyhow::Result<Row> {
-        let params = DiscretePidParams::new(*g, ts)
-            .limits(-10.0, 10.0)
-            .anti_windup(AntiWindup::BackCalculation { tt: None });
+        // the ±10 V limit is the simulator's (the actuator's); the PID learns the applied voltage via `applied`
+        let params = DiscretePidParams::new(*g, ts).anti_windup(AntiWindup::BackCalculation { tt: None });
         let mut pid = DiscretePid::new(params)?;
         let mut o = SimOptions::new(3.0).limits(-10.0, 10.0);
         o.x0 = Some(x0.to_vec());
@@ -218,6 +217,8 @@ fn fmt(x: f64) -> String {
 fn fmt_g(x: f64) -> String {
     if x.is_finite() {
         format!("{:.3e}", x)
+    } else if x.is_nan() {
+        "-".into()
     } else {
         "inf".into()
     }
