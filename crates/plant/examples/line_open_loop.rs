@@ -1,5 +1,6 @@
 //! One story: the thesis line open loop. Trim the line at 150 MPa mean roll pressure (zero voltage holds it:
-//! the actuator integrates), nudge it with a 0.5 s pulse of 1 V, compare the nonlinear response with the
+//! the actuator integrates), push it with a 0.5 s pulse of 1 V (1.6 mm more draft, a ~47 % pressure rise: far
+//! outside the linear range, the linearization overpredicts by ~25 %), compare the nonlinear response with the
 //! Jacobian linearization, then show what the two-way coupling does to the same actuator.
 //!
 //! Run: `cargo run -p cefas-plant --example line_open_loop`
