@@ -94,8 +94,13 @@ pub struct EpisodeRecord {
     pub terminated: bool,
     /// Environment steps since the start of training.
     pub total_steps: u64,
-    /// Mean critic loss over the episode's updates (NaN before learning starts).
+    /// Mean critic loss over the episode's updates (NaN before learning starts; `null` in JSON).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub critic_loss: f64,
+}
+
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// Why training stopped.
