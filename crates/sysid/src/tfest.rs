@@ -63,11 +63,11 @@ pub struct TfestOptions {
     pub enforce_stability: bool,
     /// Initial state (default: estimated).
     pub initial_condition: InitialCondition,
-    /// Levenberg-Marquardt iterations (default 100).
+    /// Levenberg-Marquardt iterations (default 50).
     pub max_iterations: usize,
-    /// Stop when the relative cost decrease falls below this (default 1e-10).
+    /// Stop when the relative cost decrease of an accepted step falls below this (default 1e-7).
     pub tolerance: f64,
-    /// SRIVC iterations per start (default 20).
+    /// SRIVC iterations per start (default 10).
     pub srivc_iterations: usize,
     /// Bandwidths `λ` in rad/sample of the initial SRIVC filters `(s + λ)^n` (default `[0.5, 0.15, 0.04]`).
     pub srivc_bandwidths: Vec<f64>,
@@ -79,9 +79,9 @@ impl Default for TfestOptions {
             delay: Delay::Fixed(0),
             enforce_stability: false,
             initial_condition: InitialCondition::Estimate,
-            max_iterations: 100,
-            tolerance: 1e-10,
-            srivc_iterations: 20,
+            max_iterations: 50,
+            tolerance: 1e-7,
+            srivc_iterations: 10,
             srivc_bandwidths: vec![0.5, 0.15, 0.04],
         }
     }
@@ -675,7 +675,7 @@ fn estimate_with_delay(
     let sst = y_all.iter().map(|v| v * v).sum::<f64>().max(1e-300);
     let init_cost = cands[0].0;
     let mut best: Option<(Vec<f64>, f64, usize, bool)> = None;
-    for (_, th0) in cands.iter().take(2) {
+    for (_, th0) in cands.iter().take(1) {
         let r = prob.refine(th0, opts);
         if best.as_ref().is_none_or(|b| r.1 < b.1) {
             best = Some(r);
