@@ -99,7 +99,7 @@ fn report_has_every_section_and_no_failure() {
         assert_ne!(s["status"], "failed", "section {} failed: {}", s["id"], s["detail"]);
     }
     // sections that need no crate beyond cefas-lti are always computed
-    for id in ["models", "impulse", "tf051"] {
+    for id in ["actuator", "models", "pid", "lqg", "impulse", "tf051"] {
         let s = sections(run).iter().find(|s| s["id"] == id).unwrap();
         assert_eq!(s["status"], "computed", "{id}: {}", s["detail"]);
     }
@@ -256,4 +256,76 @@ fn bad_scenarios_exit_2_naming_the_key() {
 fn a_good_scenario_overrides_defaults() {
     let (code, err) = run_with_config("seed = 7\n[models]\nimpulse_t_final = 100.0\n");
     assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
+fn table_5_2_holds_the_library_step_info() {
+    use cefas_control::sim::closed_loop_step_info;
+    use cefas_control::PidGains;
+    let run = quick_run();
+    let rows = read_csv(&run.dir.path().join("tables/table5_2.csv"));
+    assert_eq!(rows.len(), 3);
+    for r in &rows {
+        let g = PidGains::with_n(num(r, "Kp"), num(r, "Ki"), num(r, "Kd"), num(r, "N")).unwrap();
+        let si = closed_loop_step_info(&thesis_tf(&r["model"]), &g, 20001).unwrap();
+        match si {
+            Some(si) => {
+                assert!(
+                    close(num(r, "rise time (s) cefas"), si.rise_time, 1e-9),
+                    "{}",
+                    r["model"]
+                );
+                assert!(
+                    close(num(r, "settling time (s) cefas"), si.settling_time, 1e-9),
+                    "{}",
+                    r["model"]
+                );
+                assert!(
+                    close(num(r, "overshoot (%) cefas"), si.overshoot, 1e-9),
+                    "{}",
+                    r["model"]
+                );
+                assert_eq!(r["stability cefas"], "Stable");
+            }
+            None => {
+                assert_eq!(r["stability cefas"], "Unstable");
+                assert_eq!(r["model"], "tf051");
+            }
+        }
+    }
+    // the thesis' own numbers within rounding (model-notes.md)
+    let by: HashMap<_, _> = rows.iter().map(|r| (r["model"].clone(), r)).collect();
+    assert!((num(by["tf21_sys"], "rise time (s) cefas") - 1.44).abs() < 0.05);
+    assert!((num(by["tf71"], "settling time (s) cefas") - 574.0).abs() < 10.0);
+}
+
+#[test]
+fn lqg_table_shows_thesis_error_and_tracking_fix() {
+    let run = quick_run();
+    let rows = read_csv(&run.dir.path().join("tables/lqg.csv"));
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let e = num(r, "steady-state error").abs();
+        assert!(num(r, "max Re(closed-loop pole)") < 0.0);
+        if r["controller"].starts_with("tracking") {
+            assert!(e < 1e-6, "{}: {e}", r["plant"]);
+        } else {
+            assert!(e > 1e-2, "{}: {e}", r["plant"]);
+        }
+    }
+}
+
+#[test]
+fn actuator_table_holds_the_plant_model() {
+    let run = quick_run();
+    let rows = read_csv(&run.dir.path().join("tables/actuator_poles.csv"));
+    let act = cefas_plant::actuator::Actuator::full(&cefas_plant::params::ActuatorParams::default()).unwrap();
+    assert_eq!(rows.iter().filter(|r| r["quantity"] == "pole").count(), 7);
+    let slope = rows.iter().find(|r| r["quantity"] == "ramp slope (m/s per V)").unwrap();
+    assert!(close(num(slope, "value"), act.ramp_slope(), 1e-12));
+    let sim = rows
+        .iter()
+        .find(|r| r["quantity"].starts_with("simulated slope"))
+        .unwrap();
+    assert!(close(num(sim, "value"), act.ramp_slope(), 0.05));
 }

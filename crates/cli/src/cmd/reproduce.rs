@@ -224,13 +224,13 @@ fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> {
             "pid",
             "PID control: closed-loop steps and table 5.2",
             "figs. 4.4, 4.6, 4.7; table 5.2",
-            sec_pending_pid,
+            sec_pid,
         ),
         (
             "lqg",
             "LQG control of the identified models",
             "figs. 4.9, 4.10",
-            sec_pending_lqg,
+            sec_lqg,
         ),
         (
             "impulse",
@@ -429,8 +429,286 @@ fn pending(what: &str) -> Result<Outcome> {
 // Sections
 // -------------------------------------------------------------------------------------------------------------
 
-fn sec_actuator(_ctx: &Ctx) -> Result<Outcome> {
-    pending("the linear actuator model (crate cefas-plant, `actuator`) has not landed in this build yet")
+/// Figs. 4.1 and 3.7: the actuator's poles and zeros (script B.1 matrix) and its open-loop step response.
+fn sec_actuator(ctx: &Ctx) -> Result<Outcome> {
+    use cefas_plant::actuator::Actuator;
+    let act = Actuator::full(&cefas_plant::params::ActuatorParams::default())?;
+    let tf = act.tf(0)?;
+    let pz = cefas_lti::response::rlocus::pzmap_tf(&tf)?;
+    let mut s = Section::default();
+    s.text.push(
+        "The 7-state linear actuator of script B.1 (table 3.2 values), voltage to load position. Its transfer \
+         function has 7 poles and one zero at −K_s/C_s = −150, with a rigid-body pole at the origin: position \
+         integrates velocity, so the open-loop step response ramps (fig. 3.7)."
+            .into(),
+    );
+    let set = plot::PzSet {
+        label: "actuator".into(),
+        poles: plot::points(&pz.poles),
+        zeros: plot::points(&pz.zeros),
+    };
+    let fig = plot::pzmap_figure("Pole-zero map of the linear actuator (fig. 4.1)", &[set.clone()], false);
+    s.figures.push(ctx.figure(
+        "fig4_1_pzmap_actuator",
+        &fig,
+        "Fig. 4.1: poles (x) and zeros (o) of the actuator.",
+    )?);
+    let mut zoom = plot::pzmap_figure("Actuator poles and zero near the origin", &[set], false);
+    zoom.panels[0].x_range = Some((-300.0, 50.0));
+    zoom.panels[0].y_range = Some((-200.0, 200.0));
+    s.figures.push(ctx.figure(
+        "fig4_1_pzmap_actuator_zoom",
+        &zoom,
+        "Fig. 4.1, zoomed on the slow poles and the zero at −150.",
+    )?);
+    let v = ctx.cfg.actuator.step_voltage;
+    let (t, y) = pd::time_data(&tf.scaled(v), false, Some(ctx.cfg.actuator.t_final), 2001)?;
+    let slope = act.ramp_slope() * v;
+    let fig = plot::time_figure(
+        &format!("Open-loop step response of the actuator, {v} V (fig. 3.7)"),
+        "load position x_L (m)",
+        vec![
+            Series::new("x_L, cefas", t.clone(), y.clone()),
+            Series::new(
+                "ramp predicted by the DC balance",
+                t.clone(),
+                t.iter().map(|ti| slope * ti).collect(),
+            )
+            .dashed()
+            .color(plot::GREY),
+        ],
+    );
+    s.figures.push(ctx.figure(
+        "fig3_7_actuator_step",
+        &fig,
+        "Fig. 3.7: the position ramps; no settling time exists.",
+    )?);
+    let mut tab = Table::new(
+        "actuator_poles",
+        "Actuator (script B.1): poles and zero",
+        &["quantity", "value"],
+    );
+    for p in &pz.poles {
+        tab.row(vec!["pole".into(), cplx_str(p).into()]);
+    }
+    for z in &pz.zeros {
+        tab.row(vec!["zero".into(), cplx_str(z).into()]);
+    }
+    tab.row(vec!["ramp slope (m/s per V)".into(), Cell::Num(act.ramp_slope())]);
+    let n = y.len();
+    let sim_slope = (y[n - 1] - y[n - 2]) / (t[n - 1] - t[n - 2]) / v;
+    tab.row(vec![
+        "simulated slope at t_final (m/s per V)".into(),
+        Cell::Num(sim_slope),
+    ]);
+    s.tables.push(tab);
+    s.notes.push(
+        "Eq. 5.1 of the thesis (constant term 67.4, numerator 4.09e10 s + 6.13e12) does not follow from table 3.2; \
+         cefas uses the script's matrix, whose numerator is about 4.088e8 s + 6.132e10 with a pole at the origin."
+            .into(),
+    );
+    Ok(Outcome::Done(s))
+}
+
+/// Table 5.2 and figs. 4.6, 4.7: PID on the identified models with the thesis' gains (parallel form, Tf = 1/N).
+fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
+    use cefas_control::sim::{closed_loop, closed_loop_step_info, tf_step};
+    use cefas_control::PidGains;
+    let _ = ctx;
+    let models = thesis_models()?;
+    let mut s = Section::default();
+    s.text.push(
+        "Table 5.2's PID gains on the identified models, in the parallel form C(s) = Kp + Ki/s + Kd s/(s/N + 1) of \
+         eq. 2.4, closed under unit negative feedback. Step characteristics use MATLAB's definitions (rise 10-90 %, \
+         settling 2 %)."
+            .into(),
+    );
+    let rows: [(&str, f64, f64, f64, f64, &str, &str, &str, &str); 3] = [
+        ("tf71", -2.3e-7, -2.2e-9, -1.3e-6, 1.0, "153", "566", "7.06", "Stable"),
+        ("tf051", -8.8e-9, -1.9e-10, 0.0, 0.0, "NaN", "NaN", "NaN", "Unstable"),
+        (
+            "tf21_sys", 1.6e-7, 3.2e-8, -6.1e-8, 1.0, "1.45", "12.4", "13.5", "Stable",
+        ),
+    ];
+    let mut tab = Table::new(
+        "table5_2",
+        "Table 5.2: PID parameters and performance, thesis beside cefas (thesis gains)",
+        &[
+            "model",
+            "Kp",
+            "Ki",
+            "Kd",
+            "N",
+            "rise time (s) thesis",
+            "rise time (s) cefas",
+            "settling time (s) thesis",
+            "settling time (s) cefas",
+            "overshoot (%) thesis",
+            "overshoot (%) cefas",
+            "stability thesis",
+            "stability cefas",
+            "max Re(closed-loop pole)",
+        ],
+    );
+    for (name, kp, ki, kd, n, r_t, s_t, o_t, st_t) in rows {
+        let m = models.iter().find(|m| m.name == name).context("model")?;
+        let g = PidGains::with_n(kp, ki, kd, n)?;
+        let cl = closed_loop(&m.tf, &g)?;
+        let worst = cl.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+        let si = closed_loop_step_info(&m.tf, &g, 20001)?;
+        let (rise, settle, os) = match &si {
+            Some(si) => (si.rise_time, si.settling_time, si.overshoot),
+            None => (f64::NAN, f64::NAN, f64::NAN),
+        };
+        tab.row(vec![
+            name.into(),
+            Cell::Num(kp),
+            Cell::Num(ki),
+            Cell::Num(kd),
+            Cell::Num(n),
+            r_t.into(),
+            Cell::Num(rise),
+            s_t.into(),
+            Cell::Num(settle),
+            o_t.into(),
+            Cell::Num(os),
+            st_t.into(),
+            if si.is_some() { "Stable" } else { "Unstable" }.into(),
+            Cell::Num(worst),
+        ]);
+        let t_end = match name {
+            "tf71" => 1200.0,
+            "tf051" => 400.0,
+            _ => 40.0,
+        };
+        let (t, y) = tf_step(&cl, t_end, 4001)?;
+        let (fig_no, cap) = match name {
+            "tf71" => (
+                "4.7",
+                "Fig. 4.7: tf71 with the thesis' PID settles slowly (about 570 s).",
+            ),
+            "tf051" => (
+                "4.6",
+                "Fig. 4.6: tf051 with the thesis' PI: the closed loop is unstable and the output diverges.",
+            ),
+            _ => ("5.2 row 4", "tf21_sys with the thesis' PID."),
+        };
+        let mut p = Panel::new(
+            format!("Closed-loop step of {name} with the thesis' PID (fig. {fig_no})"),
+            "time (s)",
+            "output (relative to the step)",
+        );
+        p.series.push(Series::new("y, cefas", t.clone(), y));
+        p.series.push(
+            Series::new("reference", vec![0.0, t_end], vec![1.0, 1.0])
+                .dashed()
+                .color(plot::GREY),
+        );
+        if name == "tf051" {
+            p.legend = plot::Legend::UpperLeft;
+        }
+        let stem = format!("fig{}_pid_{name}", fig_no.replace('.', "_").replace(' ', "_"));
+        s.figures.push(ctx.figure(&stem, &Figure::single(p), cap)?);
+    }
+    s.tables.push(tab);
+    s.notes.push(
+        "The CEFAS/hot-rolling row of table 5.2 (fig. 4.4, PID on the nonlinear line) needs the closed-loop \
+         simulation of the line; it is not part of this section yet."
+            .into(),
+    );
+    Ok(Outcome::Done(s))
+}
+
+/// Figs. 4.9 and 4.10: LQG (script B.2 weights) on tf71 and −tf051, and the tracking LQG with integral action.
+fn sec_lqg(ctx: &Ctx) -> Result<Outcome> {
+    use cefas_control::kalman::EstimatorForm;
+    use cefas_control::lqg::{dc_gain, lqg, lqg_tracking, step_response};
+    use cefas_lti::linalg;
+    let models = thesis_models()?;
+    let mut s = Section::default();
+    s.text.push(
+        "LQG regulators with the weights of script B.2 (Q = I with Q(4,4) = 50 and Q(5,5) = 100 for tf051, R = 50, \
+         disturbance covariance I, noise covariance 0.01) on the controllable canonical realization of −tf051 \
+         (the script negates the numerator) and of tf71. The thesis sees a steady-state error; cefas' tracking \
+         LQG (LQI, integral of the error) removes it."
+            .into(),
+    );
+    let mut tab = Table::new(
+        "lqg",
+        "LQG closed loops: DC gain of r → y (1 means no steady-state error) and slowest closed-loop pole",
+        &[
+            "plant",
+            "controller",
+            "DC gain",
+            "steady-state error",
+            "max Re(closed-loop pole)",
+        ],
+    );
+    for (name, fig_no) in [("tf71", "4.9"), ("tf051", "4.10")] {
+        let m = models.iter().find(|m| m.name == name).context("model")?;
+        let tf = if name == "tf051" { m.tf.neg() } else { m.tf.clone() };
+        let plant = cefas_lti::convert::tf2ss(&tf)?;
+        let n = plant.n_states();
+        let mut q = linalg::eye(n);
+        if n >= 5 {
+            q[(3, 3)] = 50.0;
+            q[(4, 4)] = 100.0;
+        }
+        let r = linalg::diag(&[50.0]);
+        let vd = linalg::eye(n);
+        let vn = linalg::diag(&[0.01]);
+        let d = lqg(&plant, &q, &r, None, &vd, &vn, EstimatorForm::Predictor)?;
+        let cl = d.closed_loop()?;
+        let mut qa = cefas_lti::Mat::zeros(n + 1, n + 1);
+        for i in 0..n {
+            qa[(i, i)] = q[(i, i)];
+        }
+        qa[(n, n)] = 1.0;
+        let tr = lqg_tracking(&plant, &qa, &r, None, &vd, &vn)?;
+        let cl_t = tr.closed_loop()?;
+        let label = if name == "tf051" { "−tf051" } else { "tf71" };
+        let mut series = Vec::new();
+        let mut t_end: f64 = 0.0;
+        for (cname, sys) in [("LQG (thesis, B.2)", &cl), ("tracking LQG (cefas, LQI)", &cl_t)] {
+            let worst = sys.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+            t_end = t_end.max((8.0 / worst.abs()).min(3000.0));
+            let dc = dc_gain(sys)?[(0, 0)];
+            tab.row(vec![
+                label.into(),
+                cname.into(),
+                Cell::Num(dc),
+                Cell::Num(1.0 - dc),
+                Cell::Num(worst),
+            ]);
+        }
+        for (cname, sys) in [("LQG (thesis, B.2)", &cl), ("tracking LQG (cefas, LQI)", &cl_t)] {
+            let dt = t_end / 3000.0;
+            let (t, y) = step_response(sys, t_end, dt)?;
+            series.push(Series::new(cname, t, y.iter().map(|v| v[0]).collect()));
+        }
+        series.push(
+            Series::new("reference", vec![0.0, t_end], vec![1.0, 1.0])
+                .dashed()
+                .color(plot::GREY),
+        );
+        let mut p = Panel::new(
+            format!("Closed-loop step of {label} with LQG (fig. {fig_no})"),
+            "time (s)",
+            "output (relative to the step)",
+        );
+        p.series = series;
+        p.legend = plot::Legend::LowerRight;
+        let cap = format!(
+            "Fig. {fig_no}: LQG on {label}; the thesis' design leaves a steady-state error, the tracking LQG does not."
+        );
+        s.figures.push(ctx.figure(
+            &format!("fig{}_lqg_{name}", fig_no.replace('.', "_")),
+            &Figure::single(p),
+            &cap,
+        )?);
+    }
+    s.tables.push(tab);
+    Ok(Outcome::Done(s))
 }
 
 fn sec_pending_prbs(_ctx: &Ctx) -> Result<Outcome> {
@@ -443,14 +721,6 @@ fn sec_pending_line(_ctx: &Ctx) -> Result<Outcome> {
 
 fn sec_pending_ident(_ctx: &Ctx) -> Result<Outcome> {
     pending("needs continuous-time identification (cefas-sysid `tfest`, order sweeps) and the line (cefas-plant)")
-}
-
-fn sec_pending_pid(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs PID and the closed-loop simulator (cefas-control `pid`, `sim`)")
-}
-
-fn sec_pending_lqg(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs LQR/Kalman/LQG (cefas-control `lqg`)")
 }
 
 fn sec_pending_rl(_ctx: &Ctx) -> Result<Outcome> {
