@@ -447,7 +447,7 @@ fn sec_actuator(ctx: &Ctx) -> Result<Outcome> {
         poles: plot::points(&pz.poles),
         zeros: plot::points(&pz.zeros),
     };
-    let fig = plot::pzmap_figure("Pole-zero map of the linear actuator (fig. 4.1)", &[set.clone()], false);
+    let fig = plot::pzmap_figure("Pole-zero map of the linear actuator (fig. 4.1)", std::slice::from_ref(&set), false);
     s.figures.push(ctx.figure(
         "fig4_1_pzmap_actuator",
         &fig,
@@ -607,7 +607,7 @@ fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
         if name == "tf051" {
             p.legend = plot::Legend::UpperLeft;
         }
-        let stem = format!("fig{}_pid_{name}", fig_no.replace('.', "_").replace(' ', "_"));
+        let stem = format!("fig{}_pid_{name}", fig_no.replace(['.', ' '], "_"));
         s.figures.push(ctx.figure(&stem, &Figure::single(p), cap)?);
     }
     s.tables.push(tab);
