@@ -116,7 +116,7 @@ fn malformed_model_is_an_input_error_naming_the_field() {
     let (code, _, _) = cefas(&["lti", "step", dir.path().join("missing.json").to_str().unwrap()]);
     assert_eq!(code, 2);
     let good = write(&dir, "g.json", r#"{"tf": {"num": [1], "den": [1, 1]}, "ts": null}"#);
-    let (code, _, err) = cefas(&["lti", "step", good.to_str().unwrap(), "--dt", "-1"]);
+    let (code, _, err) = cefas(&["lti", "step", good.to_str().unwrap(), "--dt=-1"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--dt"));
 }
