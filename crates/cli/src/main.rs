@@ -2,9 +2,9 @@
 //! reproduce the thesis it comes from as one HTML report.
 
 mod cmd;
+mod common;
 mod plot;
 mod report;
-mod common;
 
 use clap::{Parser, Subcommand};
 
@@ -16,6 +16,8 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once per run; boxing the larger argument structs would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 enum Command {
     /// LTI analysis of a model file: poles, zeros, structure, step/impulse/Bode responses.

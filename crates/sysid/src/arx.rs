@@ -150,7 +150,7 @@ pub fn arx(data: &IdData, na: usize, nb: usize, nk: usize) -> Result<ArxModel> {
     let pred: Vec<f64> = (0..rows).map(|i| (0..p).map(|j| phi[(i, j)] * th[j]).sum()).collect();
     let sse: f64 = rhs.iter().zip(&pred).map(|(a, b)| (a - b).powi(2)).sum();
     let s2 = sse / (rows - p) as f64;
-    let ptp = &phi.transpose() * &phi;
+    let ptp = phi.transpose() * &phi;
     let std_errors = match linalg::inverse(&ptp) {
         Ok(inv) => (0..p).map(|i| (s2 * inv[(i, i)]).max(0.0).sqrt()).collect(),
         Err(_) => vec![f64::NAN; p],

@@ -176,7 +176,7 @@ pub fn oe(data: &IdData, nb: usize, nf: usize, nk: usize) -> Result<OeModel> {
         });
     }
     let s2 = cost / (n_s - p).max(1) as f64;
-    let jtj = &jac.transpose() * &jac;
+    let jtj = jac.transpose() * &jac;
     let std_errors = match linalg::inverse(&jtj) {
         Ok(inv) => (0..p).map(|i| (s2 * inv[(i, i)]).max(0.0).sqrt()).collect(),
         Err(_) => vec![f64::NAN; p],

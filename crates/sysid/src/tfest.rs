@@ -698,7 +698,7 @@ fn estimate_with_delay(
     let cov_n = prob
         .jacobian(&theta, &yhat)
         .and_then(|j| {
-            let jtj = &j.transpose() * &j;
+            let jtj = j.transpose() * &j;
             linalg::inverse(&jtj).ok()
         })
         .map(|inv| linalg::scale(&inv, sigma2_n));

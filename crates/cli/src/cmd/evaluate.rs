@@ -134,7 +134,7 @@ fn pid_for(plant: &str, env: &EnvParams) -> anyhow::Result<Option<(cefas_control
         Ok(t) => t,
         Err(e) => return Ok(Some((dummy_pid(env)?, format!("pidtune failed: {e}")))),
     };
-    let p = cefas_control::DiscretePidParams::new(tuned.gains.clone(), env.sample_time)
+    let p = cefas_control::DiscretePidParams::new(tuned.gains, env.sample_time)
         .limits(env.u_min, env.u_max)
         .anti_windup(cefas_control::AntiWindup::Clamping);
     let g = &tuned.gains;

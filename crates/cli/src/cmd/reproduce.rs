@@ -447,7 +447,11 @@ fn sec_actuator(ctx: &Ctx) -> Result<Outcome> {
         poles: plot::points(&pz.poles),
         zeros: plot::points(&pz.zeros),
     };
-    let fig = plot::pzmap_figure("Pole-zero map of the linear actuator (fig. 4.1)", std::slice::from_ref(&set), false);
+    let fig = plot::pzmap_figure(
+        "Pole-zero map of the linear actuator (fig. 4.1)",
+        std::slice::from_ref(&set),
+        false,
+    );
     s.figures.push(ctx.figure(
         "fig4_1_pzmap_actuator",
         &fig,
