@@ -51,7 +51,7 @@ struct SignalArgs {
     #[arg(long, default_value = "0,1")]
     band: String,
     /// Range `A,B` (levels of binary signals, mean ± std of RGS, min/max of multisines).
-    #[arg(long, default_value = "-1,1")]
+    #[arg(long, default_value = "-1,1", allow_hyphen_values = true)]
     range: String,
     /// Sample time written into the time column.
     #[arg(long, default_value_t = 1.0)]
