@@ -233,7 +233,7 @@ fn hinf_continuous(sys: &Ss, tol: f64) -> Result<HinfNorm> {
     let mut bracket: Option<(f64, f64)> = None;
     loop {
         iterations += 1;
-        if iterations > 60 {
+        if iterations > 500 {
             return Err(LtiError::NotConverged {
                 method: "H-infinity norm (Bruinsma-Steinbuch)".into(),
                 iterations,
