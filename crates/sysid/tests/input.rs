@@ -71,7 +71,7 @@ fn prbs_band_spectrum_and_switching() {
     let rate = switches as f64 / (l - 1) as f64;
     assert!((rate - 0.5).abs() < 0.03, "switching probability {rate}");
     // run lengths: fraction of runs of length k clocks ≈ 2^-k
-    let mut runs = vec![0usize; 12];
+    let mut runs = [0usize; 12];
     let mut len = 1;
     for k in (clock..u.len()).step_by(clock) {
         if u[k] == u[k - clock] {
