@@ -2,7 +2,7 @@
 //! the step response of the 7-state thesis actuator (tools/lti_systems.py "actuator7") over 10 000 samples,
 //! and all stability margins of the thesis loop tf71.
 //!
-//! Run: `CARGO_TARGET_DIR=target-response cargo bench -p cefas-lti --bench lti`.
+//! Run: `cargo bench -p cefas-lti --bench lti`.
 
 use std::hint::black_box;
 

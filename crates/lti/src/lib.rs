@@ -15,6 +15,7 @@ pub mod convert;
 pub mod discretize;
 pub mod domain;
 pub mod error;
+mod hqr;
 pub mod linalg;
 pub mod matrix_eq;
 pub mod model_file;

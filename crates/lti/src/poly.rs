@@ -1,7 +1,8 @@
 //! Real polynomials in descending powers (MATLAB's convention: `[1, 2, 3]` is `s^2 + 2 s + 3`).
 //!
 //! Roots are the eigenvalues of the balanced companion matrix (Edelman and Murakami, 1995: the companion
-//! eigenvalues are backward stable once balanced), each polished by Newton's method on the original
+//! eigenvalues are backward stable once balanced), found by the Francis double-shift QR iteration on that
+//! Hessenberg matrix, each polished by Newton's method on the original
 //! coefficients, accepting a step only if it lowers `|p(r)|`. Conjugate pairs are made exactly conjugate.
 
 use crate::error::{check_finite, LtiError, Result};
@@ -105,6 +106,16 @@ pub fn from_roots(roots: &[C64]) -> Vec<f64> {
 /// Returns the diagonal scaling `d` such that the balanced matrix is `D^-1 A D`.
 pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
     let n = a.nrows();
+    let mut flat: Vec<f64> = (0..n * n).map(|k| a[(k / n, k % n)]).collect();
+    let d = balance_flat(&mut flat, n);
+    for k in 0..n * n {
+        a[(k / n, k % n)] = flat[k];
+    }
+    d
+}
+
+/// [`balance_in_place`] on a row-major `n x n` slice.
+pub(crate) fn balance_flat(a: &mut [f64], n: usize) -> Vec<f64> {
     let mut d = vec![1.0; n];
     let radix = 2.0f64;
     let mut converged = false;
@@ -117,8 +128,8 @@ pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
             let mut r = 0.0;
             for j in 0..n {
                 if j != i {
-                    c += a[(j, i)].abs();
-                    r += a[(i, j)].abs();
+                    c += a[j * n + i].abs();
+                    r += a[i * n + j].abs();
                 }
             }
             if c == 0.0 || r == 0.0 {
@@ -142,10 +153,10 @@ pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
                 converged = false;
                 d[i] *= f;
                 for j in 0..n {
-                    a[(i, j)] /= f;
+                    a[i * n + j] /= f;
                 }
                 for j in 0..n {
-                    a[(j, i)] *= f;
+                    a[j * n + i] *= f;
                 }
             }
         }
@@ -156,34 +167,11 @@ pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
 /// Roots of a polynomial (descending coefficients). Leading zeros are ignored; trailing zeros give exact zero
 /// roots. Errors on non-finite coefficients.
 pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
-    check_finite("polynomial coefficient", p)?;
-    let p = trim(p);
-    if p.len() <= 1 {
-        return Ok(vec![]);
-    }
-    // Exact zero roots from trailing zeros.
-    let nz = p.iter().rev().take_while(|&&c| c == 0.0).count();
-    let core = &p[..p.len() - nz];
-    let mut out: Vec<C64> = vec![C64::new(0.0, 0.0); nz];
-    let n = core.len() - 1;
-    if n == 0 {
-        return Ok(out);
-    }
-    if n == 1 {
-        out.push(C64::new(-core[1] / core[0], 0.0));
-        return Ok(out);
-    }
-    let lead = core[0];
-    let mut comp = Mat::zeros(n, n);
-    for j in 0..n {
-        comp[(0, j)] = -core[j + 1] / lead;
-    }
-    for i in 1..n {
-        comp[(i, i - 1)] = 1.0;
-    }
-    balance_in_place(&mut comp);
-    let mut r = linalg::eigenvalues(&comp)?;
-    let dp = deriv(core);
+    let (core, mut out, mut r) = match companion_roots(p)? {
+        Some(x) => x,
+        None => return Ok(vec![]),
+    };
+    let dp = deriv(&core);
     // Newton-polish only isolated roots (no other root within 5 % relative): in a cluster of a multiple root the eigenvalues are spread
     // symmetrically (by ~eps^(1/k)) around the true root, which keeps the elementary symmetric functions (the
     // coefficients) accurate; polishing one member of the cluster would break that symmetry.
@@ -192,15 +180,15 @@ pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
         let clustered = orig
             .iter()
             .enumerate()
-            .any(|(j, w)| j != i && (*w - orig[i]).norm() <= 0.05 * orig[i].norm().max(w.norm()));
+            .any(|(j, w)| j != i && (*w - orig[i]).norm_sqr() <= 0.0025 * orig[i].norm_sqr().max(w.norm_sqr()));
         if !clustered {
-            *z = polish(core, &dp, *z);
+            *z = polish(&core, &dp, *z);
         }
     }
     pair_conjugates(&mut r);
     r.sort_by(|a, b| {
-        b.norm()
-            .partial_cmp(&a.norm())
+        b.norm_sqr()
+            .partial_cmp(&a.norm_sqr())
             .unwrap_or(std::cmp::Ordering::Equal)
             .then(a.im.partial_cmp(&b.im).unwrap_or(std::cmp::Ordering::Equal))
     });
@@ -208,19 +196,81 @@ pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
     Ok(out)
 }
 
+/// Roots as the eigenvalues of the balanced companion matrix, unsorted, Newton-polished only where
+/// `select(root, largest root modulus)` says so (for callers that need some roots accurately, as the margin
+/// routines need the real positive ones).
+pub(crate) fn roots_selected(p: &[f64], select: &dyn Fn(C64, f64) -> bool) -> Result<Vec<C64>> {
+    Ok(match companion_roots(p)? {
+        Some((core, mut out, r)) => {
+            let dp = deriv(&core);
+            let big = r.iter().fold(0.0f64, |m, z| m.max(z.norm_sqr())).sqrt();
+            out.extend(
+                r.into_iter()
+                    .map(|z| if select(z, big) { polish(&core, &dp, z) } else { z }),
+            );
+            out
+        }
+        None => vec![],
+    })
+}
+
+/// The trimmed polynomial without its zero roots, those zero roots, and the eigenvalues of its balanced
+/// companion matrix; `None` for a constant.
+fn companion_roots(p: &[f64]) -> Result<Option<(Vec<f64>, Vec<C64>, Vec<C64>)>> {
+    check_finite("polynomial coefficient", p)?;
+    let p = trim(p);
+    if p.len() <= 1 {
+        return Ok(None);
+    }
+    // Exact zero roots from trailing zeros.
+    let nz = p.iter().rev().take_while(|&&c| c == 0.0).count();
+    let core = p[..p.len() - nz].to_vec();
+    let out: Vec<C64> = vec![C64::new(0.0, 0.0); nz];
+    let n = core.len() - 1;
+    if n == 0 {
+        return Ok(Some((core, out, vec![])));
+    }
+    if n == 1 {
+        let r = vec![C64::new(-core[1] / core[0], 0.0)];
+        return Ok(Some((core, out, r)));
+    }
+    let lead = core[0];
+    let mut comp = vec![0.0; n * n];
+    for j in 0..n {
+        comp[j] = -core[j + 1] / lead;
+    }
+    for i in 1..n {
+        comp[i * n + i - 1] = 1.0;
+    }
+    balance_flat(&mut comp, n);
+    // The balanced companion matrix is still upper Hessenberg: the Francis QR iteration applies directly;
+    // the general solver is the fallback if it does not converge.
+    let r = match crate::hqr::hessenberg_eigenvalues(&comp, n) {
+        Some(r) => r,
+        None => linalg::eigenvalues(&Mat::from_fn(n, n, |i, j| comp[i * n + j]))?,
+    };
+    Ok(Some((core, out, r)))
+}
+
 /// Newton polishing: up to 8 steps, each accepted only when it lowers `|p(z)|`.
 fn polish(p: &[f64], dp: &[f64], mut z: C64) -> C64 {
-    let mut fz = eval_c(p, z).norm();
+    let mut pz = eval_c(p, z);
+    let mut fz = pz.norm_sqr();
+    if !fz.is_finite() {
+        return z;
+    }
     for _ in 0..8 {
         let d = eval_c(dp, z);
-        if d.norm() == 0.0 || fz == 0.0 {
+        if d.norm_sqr() == 0.0 || fz == 0.0 {
             break;
         }
-        let cand = z - eval_c(p, z) / d;
-        let fc = eval_c(p, cand).norm();
+        let cand = z - pz / d;
+        let pc = eval_c(p, cand);
+        let fc = pc.norm_sqr();
         if fc.is_finite() && fc < fz {
             z = cand;
             fz = fc;
+            pz = pc;
         } else {
             break;
         }

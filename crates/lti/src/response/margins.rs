@@ -33,7 +33,7 @@
 //! `f = (1 + delta/2)/(1 - delta/2)`, `|delta| < alpha`: gains in `[(2 - alpha)/(2 + alpha), (2 + alpha)/(2 - alpha)]`
 //! (upper infinite for `alpha >= 2`) or phases within `+-2 atan(alpha/2)`.
 
-use crate::error::{LtiError, Result};
+use crate::error::{check_finite, LtiError, Result};
 use crate::poly;
 use crate::response::freq::{dense_frequencies, eval_point, eval_ss, feature_decades, features};
 use crate::response::scalar::{brent_root, golden_max};
@@ -147,16 +147,24 @@ pub struct DiskMargin {
 /// A SISO loop as the margin routines see it.
 struct Loop<'a> {
     eval: Box<dyn Fn(f64) -> C64 + 'a>,
-    feat: Vec<(f64, f64)>,
+    /// Natural frequencies and damping of the poles and zeros (for the grid), computed when first needed.
+    feat: std::cell::OnceCell<Vec<(f64, f64)>>,
+    feat_init: Box<dyn Fn() -> Vec<(f64, f64)> + 'a>,
     domain: Domain,
     closed_loop_stable: bool,
     /// Value of `L` at `w -> inf` (continuous) if finite, used for endpoint suprema.
     l_inf: Option<C64>,
+    /// `(N, D)` of a continuous-time rational loop: the crossovers then come from polynomial roots.
+    rational: Option<(&'a [f64], &'a [f64])>,
 }
 
 impl Loop<'_> {
+    fn features(&self) -> &[(f64, f64)] {
+        self.feat.get_or_init(|| (self.feat_init)())
+    }
+
     fn grid(&self) -> Vec<f64> {
-        let (mut lo, mut hi) = feature_decades(&self.feat, self.domain);
+        let (mut lo, mut hi) = feature_decades(self.features(), self.domain);
         if self.domain.is_continuous() {
             // Extend downwards while |L| still moves towards 1 there (integrators push the gain crossover
             // below the lowest pole or zero), and one decade past a crossing found that way.
@@ -184,7 +192,7 @@ impl Loop<'_> {
             }
             hi += 1.0;
         }
-        let mut w = dense_frequencies(&self.feat, lo, hi, 400);
+        let mut w = dense_frequencies(self.features(), lo, hi, 400);
         if let Domain::Discrete { ts } = self.domain {
             let nyq = std::f64::consts::PI / ts;
             w.retain(|x| *x < nyq);
@@ -198,6 +206,15 @@ fn tol_w(w: f64) -> f64 {
 }
 
 fn all_margins_loop(lp: &Loop) -> AllMargins {
+    if let Some((n, d)) = lp.rational {
+        if let Some(out) = all_margins_polynomial(lp, n, d) {
+            return out;
+        }
+    }
+    all_margins_grid(lp)
+}
+
+fn all_margins_grid(lp: &Loop) -> AllMargins {
     let w = lp.grid();
     let l: Vec<C64> = w.iter().map(|&x| (lp.eval)(x)).collect();
     let mut out = AllMargins {
@@ -287,6 +304,212 @@ fn all_margins_loop(lp: &Loop) -> AllMargins {
     out
 }
 
+/// Ascending coefficients of the even and odd parts of `p(jw)` as polynomials in `x = w^2`:
+/// `p(jw) = e(w^2) + j w o(w^2)`.
+fn even_odd(p_desc: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let a: Vec<f64> = p_desc.iter().rev().copied().collect();
+    let mut e = vec![];
+    let mut o = vec![];
+    for (k, &c) in a.iter().enumerate() {
+        let m = k / 2;
+        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+        if k % 2 == 0 {
+            e.push(sign * c);
+        } else {
+            o.push(sign * c);
+        }
+    }
+    (e, o)
+}
+
+/// Product of ascending polynomials.
+fn amul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    if a.is_empty() || b.is_empty() {
+        return vec![];
+    }
+    let mut out = vec![0.0; a.len() + b.len() - 1];
+    for (i, &x) in a.iter().enumerate() {
+        for (j, &y) in b.iter().enumerate() {
+            out[i + j] += x * y;
+        }
+    }
+    out
+}
+
+/// `a + s b` for ascending polynomials.
+fn aadd(a: &[f64], b: &[f64], s: f64) -> Vec<f64> {
+    let mut out = vec![0.0; a.len().max(b.len())];
+    for (i, &x) in a.iter().enumerate() {
+        out[i] += x;
+    }
+    for (i, &x) in b.iter().enumerate() {
+        out[i] += s * x;
+    }
+    out
+}
+
+/// `x p(x)` for an ascending polynomial.
+fn shift_x(p: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0];
+    out.extend_from_slice(p);
+    out
+}
+
+/// `|p(jw)|^2 = e^2 + x o^2` as an ascending polynomial in `x = w^2`.
+fn abs2(e: &[f64], o: &[f64]) -> Vec<f64> {
+    aadd(&amul(e, e), &shift_x(&amul(o, o)), 1.0)
+}
+
+/// Derivative of an ascending polynomial.
+fn aderiv(p: &[f64]) -> Vec<f64> {
+    p.iter().enumerate().skip(1).map(|(k, &c)| k as f64 * c).collect()
+}
+
+/// Positive frequencies `w = sqrt(x)` from the (nearly) real positive roots `x` of an ascending polynomial.
+/// `None` when the polynomial vanishes identically (every frequency would be a root) or its roots fail.
+fn positive_sqrt_roots(p_asc: &[f64]) -> Option<Vec<f64>> {
+    let scale = p_asc.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if !(scale > 0.0) || !scale.is_finite() {
+        return None;
+    }
+    let desc: Vec<f64> = p_asc.iter().rev().map(|c| c / scale).collect();
+    // Polish the roots that may be real positive ones, and the small ones (whose eigenvalues have a large
+    // relative error: an integrator's crossover at 1e-13 rad/s is such a root).
+    let r = poly::roots_selected(&desc, &|z, big| z.re > 0.0 || z.norm() < 1e-3 * big).ok()?;
+    Some(
+        r.iter()
+            // Rounding turns a real root into a pair with a small imaginary part; the refinement on the
+            // loop itself decides whether a candidate is a crossing.
+            .filter(|z| z.re > 0.0 && z.im.abs() <= 1e-3 * z.norm())
+            .map(|z| z.re.sqrt())
+            .collect(),
+    )
+}
+
+/// Refines a root candidate `w0` of `f` by Brent's method on the smallest bracket `w0 (1 -+ delta)` with a
+/// sign change; `None` if there is none up to `delta = 5 %`.
+fn refine_root(f: &mut dyn FnMut(f64) -> f64, w0: f64) -> Option<f64> {
+    let f0 = f(w0);
+    if f0 == 0.0 {
+        return Some(w0);
+    }
+    for delta in [1e-9, 1e-6, 1e-3, 5e-2] {
+        let (a, b) = (w0 * (1.0 - delta), w0 * (1.0 + delta));
+        let (fa, fb) = (f(a), f(b));
+        if fa.is_finite() && f0.is_finite() && fa * f0 <= 0.0 {
+            return Some(brent_root(f, a, w0, fa, f0, tol_w(a)));
+        }
+        if fb.is_finite() && f0.is_finite() && fb * f0 <= 0.0 {
+            return Some(brent_root(f, w0, b, f0, fb, tol_w(w0)));
+        }
+    }
+    None
+}
+
+/// The polynomial method (as python-control's `stability_margins` for transfer functions), for a continuous
+/// loop `L = N/D`: with `N(jw) = e_n + j w o_n`, `D(jw) = e_d + j w o_d` in `x = w^2`,
+///
+/// - gain crossovers are the positive roots of `|N|^2 - |D|^2`,
+/// - phase crossovers those of `Im N(jw) conj D(jw) / w = o_n e_d - e_n o_d` where `Re L <= 0`,
+/// - stationary points of `|1 + L|^2 = 1 + h/g` (`h = |N|^2 + 2 Re N conj D`, `g = |D|^2`) those of
+///   `h' g - h g'`.
+///
+/// Every root is then refined on `L(jw)` itself (Brent on `ln |L|` and `Im L / |L|`, parabolic search on
+/// `|1 + L|`), so that rounding in the squared polynomials costs no accuracy. `None` (use the grid) when a
+/// polynomial vanishes identically.
+fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins> {
+    let (en, on) = even_odd(n);
+    let (ed, od) = even_odd(d);
+    let n2 = abs2(&en, &on);
+    let g = abs2(&ed, &od);
+    let gain_poly = aadd(&n2, &g, -1.0);
+    let phase_poly = aadd(&amul(&on, &ed), &amul(&en, &od), -1.0);
+    // |N + D|^2 = g + h with h = |N|^2 + 2 Re N conj D; f' g - f g' = h' g - h g' without the cancellation of
+    // f ~ g when |L| is small.
+    let re_nd = aadd(&amul(&en, &ed), &shift_x(&amul(&on, &od)), 1.0);
+    let h = aadd(&n2, &re_nd, 2.0);
+    let sm_poly = aadd(&amul(&aderiv(&h), &g), &amul(&h, &aderiv(&g)), -1.0);
+    let wg = positive_sqrt_roots(&gain_poly)?;
+    let wp = if phase_poly.iter().all(|&c| c == 0.0) {
+        vec![]
+    } else {
+        positive_sqrt_roots(&phase_poly)?
+    };
+    let ws = if sm_poly.iter().all(|&c| c == 0.0) {
+        vec![]
+    } else {
+        positive_sqrt_roots(&sm_poly)?
+    };
+    let mut out = AllMargins {
+        gain_margins: vec![],
+        gm_frequencies: vec![],
+        phase_margins: vec![],
+        pm_frequencies: vec![],
+        stability_margins: vec![],
+        sm_frequencies: vec![],
+        closed_loop_stable: lp.closed_loop_stable,
+    };
+    let l0 = (lp.eval)(0.0);
+    if l0.re.is_finite() && l0.im.is_finite() && l0.re <= 0.0 && l0.im.abs() <= 1e-12 * l0.norm().max(1e-300) {
+        out.gm_frequencies.push(0.0);
+        out.gain_margins.push(1.0 / l0.norm());
+    }
+    for w0 in wg {
+        let Some(wc) = refine_root(&mut |x| (lp.eval)(x).norm().ln(), w0) else {
+            continue;
+        };
+        let z = (lp.eval)(wc);
+        if (z.norm() - 1.0).abs() < 1e-6 {
+            out.pm_frequencies.push(wc);
+            out.phase_margins
+                .push(z.im.atan2(z.re).to_degrees().rem_euclid(360.0) - 180.0);
+        }
+    }
+    let sinarg = |z: C64| {
+        let r = z.norm();
+        if r == 0.0 || !r.is_finite() {
+            f64::NAN
+        } else {
+            z.im / r
+        }
+    };
+    for w0 in wp {
+        let Some(w180) = refine_root(&mut |x| sinarg((lp.eval)(x)), w0) else {
+            continue;
+        };
+        let z = (lp.eval)(w180);
+        if w180 > 0.0 && z.re <= 0.0 && z.im.abs() <= 1e-6 * z.norm() {
+            out.gm_frequencies.push(w180);
+            out.gain_margins.push(1.0 / z.norm());
+        }
+    }
+    let one = C64::new(1.0, 0.0);
+    let dist = |x: f64| ((lp.eval)(x) + one).norm();
+    // The polished root is the stationary point (|1 + L| is flat there, so its error enters the margin
+    // squared); it is a minimum when |1 + L| rises on both sides, by more than rounding (1e-12 relative)
+    // within 0.6 % in frequency. Where it does not, a parabolic search in that bracket decides.
+    let step = 10f64.powf(1.0 / 400.0);
+    for w0 in ws {
+        let (a, b) = (w0 / step, w0 * step);
+        let (da, db) = (dist(a), dist(b));
+        let mut x = w0;
+        let mut v = dist(w0);
+        if !(da.min(db) - v > 1e-12 * v) {
+            let (xg, vg) = golden_max(&mut |x| -dist(x), a, b);
+            x = xg;
+            v = -vg;
+        }
+        if v.is_finite() && da.min(db) - v > 1e-12 * v {
+            out.sm_frequencies.push(x);
+            out.stability_margins.push(v);
+        }
+    }
+    dedup_sorted(&mut out.gm_frequencies, &mut out.gain_margins);
+    dedup_sorted(&mut out.pm_frequencies, &mut out.phase_margins);
+    dedup_sorted(&mut out.sm_frequencies, &mut out.stability_margins);
+    Some(out)
+}
+
 fn dedup_sorted(w: &mut Vec<f64>, v: &mut Vec<f64>) {
     let mut idx: Vec<usize> = (0..w.len()).collect();
     idx.sort_by(|&i, &j| w[i].partial_cmp(&w[j]).unwrap_or(std::cmp::Ordering::Equal));
@@ -348,18 +571,74 @@ fn sup_loop(lp: &Loop, g: &dyn Fn(C64) -> f64) -> (f64, f64) {
     (best, best_w)
 }
 
+/// Routh-Hurwitz test of a real polynomial (descending coefficients): `Some(true)` when every root has a
+/// negative real part, `Some(false)` when some has not, `None` when the Routh array meets a pivot within
+/// `1e-8` (relative to its row) of zero, where rounding could flip the count; the caller then computes roots.
+/// (Routh, *A treatise on the stability of a given state of motion*, 1877; Gantmacher, *The theory of
+/// matrices* II, ch. XV.) A coefficient that is zero or of the other sign than the leading one already
+/// means instability.
+fn routh_hurwitz(p: &[f64]) -> Option<bool> {
+    let p = poly::trim(p);
+    let lead = p[0];
+    if lead == 0.0 {
+        return None;
+    }
+    if p.iter().any(|&c| c * lead <= 0.0) {
+        return Some(false);
+    }
+    let n = p.len() - 1;
+    if n <= 2 {
+        return Some(true);
+    }
+    let mut r0: Vec<f64> = p.iter().step_by(2).map(|c| c / lead).collect();
+    let mut r1: Vec<f64> = p.iter().skip(1).step_by(2).map(|c| c / lead).collect();
+    for _ in 0..n - 1 {
+        let pivot = r1[0];
+        let scale = r1.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+        if !(pivot.abs() > 1e-8 * scale) {
+            return None;
+        }
+        if pivot < 0.0 {
+            return Some(false);
+        }
+        let next: Vec<f64> = (0..r0.len().saturating_sub(1))
+            .map(|i| r0[i + 1] - r0[0] * r1.get(i + 1).copied().unwrap_or(0.0) / pivot)
+            .collect();
+        r0 = std::mem::replace(&mut r1, next);
+        if r1.is_empty() {
+            break;
+        }
+    }
+    Some(true)
+}
+
 fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
-    let mut roots = l.poles()?;
-    roots.extend(l.zeros()?);
-    let feat = features(&roots, l.domain());
+    check_finite("loop numerator", l.num())?;
+    check_finite("loop denominator", l.den())?;
+    let feat_init = Box::new(move || {
+        let mut roots = l.poles().unwrap_or_default();
+        roots.extend(l.zeros().unwrap_or_default());
+        features(&roots, l.domain())
+    });
     if !l.is_proper() {
         return Err(LtiError::Unsupported(
             "margins of an improper loop transfer function".into(),
         ));
     }
     let cl = poly::add(l.den(), l.num());
-    let cl_roots = poly::roots(&cl)?;
-    let closed_loop_stable = cl_roots.iter().all(|&p| l.domain().is_stable_pole(p));
+    // Stability needs the sign of each real part: polish only the roots near the stability boundary.
+    let closed_loop_stable = match (l.domain(), routh_hurwitz(&cl)) {
+        (Domain::Continuous, Some(stable)) => stable,
+        _ => {
+            // Stability needs the sign of each real part: polish only the roots near the stability boundary.
+            let near_boundary = |z: C64, _| match l.domain() {
+                Domain::Continuous => z.re.abs() <= 1e-6 * z.norm(),
+                Domain::Discrete { .. } => (z.norm() - 1.0).abs() <= 1e-6,
+            };
+            let cl_roots = poly::roots_selected(&cl, &near_boundary)?;
+            cl_roots.iter().all(|&p| l.domain().is_stable_pole(p))
+        }
+    };
     let l_inf = if l.domain().is_continuous() {
         let r = l.relative_degree();
         Some(C64::new(if r == 0 { l.num()[0] / l.den()[0] } else { 0.0 }, 0.0))
@@ -368,10 +647,16 @@ fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
     };
     Ok(Loop {
         eval: Box::new(move |w| l.freq_eval(w)),
-        feat,
+        feat: std::cell::OnceCell::new(),
+        feat_init,
         domain: l.domain(),
         closed_loop_stable,
         l_inf,
+        rational: if l.domain().is_continuous() {
+            Some((l.num(), l.den()))
+        } else {
+            None
+        },
     })
 }
 
@@ -405,7 +690,8 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
     let dom = l.domain();
     Ok(Loop {
         eval: Box::new(move |w| eval_ss(l, eval_point(dom, w))[0]),
-        feat,
+        feat: std::cell::OnceCell::from(feat),
+        feat_init: Box::new(Vec::new),
         domain: dom,
         closed_loop_stable,
         l_inf: if dom.is_continuous() {
@@ -413,6 +699,7 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
         } else {
             None
         },
+        rational: None,
     })
 }
 
@@ -483,4 +770,151 @@ pub fn disk_margin_tf(l: &Tf) -> Result<DiskMargin> {
 /// Balanced disk margin of a SISO state-space loop.
 pub fn disk_margin(l: &Ss) -> Result<DiskMargin> {
     Ok(disk(&loop_from_ss(l)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (64-bit LCG), so the cross-check needs no dev-dependency.
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
+        }
+    }
+
+    /// Routh-Hurwitz agrees with the roots on random polynomials of degrees 1-12 with roots over four decades
+    /// near and on both sides of the imaginary axis (or declines to decide).
+    #[test]
+    fn routh_hurwitz_agrees_with_the_roots() {
+        let mut rng = Lcg(11);
+        let mut decided = 0;
+        for case in 0..5000 {
+            let n = 1 + (rng.next() * 12.0) as usize;
+            let mut r: Vec<C64> = vec![];
+            while r.len() < n {
+                let mag = 10f64.powf(4.0 * rng.next() - 2.0);
+                let re = mag * (2.0 * rng.next() - 1.0) * if rng.next() < 0.3 { 1e-3 } else { 1.0 };
+                if r.len() + 2 <= n && rng.next() < 0.6 {
+                    r.push(C64::new(re, mag));
+                    r.push(C64::new(re, -mag));
+                } else {
+                    r.push(C64::new(re, 0.0));
+                }
+            }
+            let p = poly::scale(&poly::from_roots(&r), 10f64.powf(6.0 * rng.next() - 3.0));
+            let stable = r.iter().all(|z| z.re < 0.0);
+            if let Some(s) = routh_hurwitz(&p) {
+                decided += 1;
+                assert_eq!(s, stable, "case {case}: roots {r:?}, polynomial {p:?}");
+            }
+        }
+        assert!(decided > 4000, "decided only {decided} of 5000");
+        assert_eq!(routh_hurwitz(&[1.0, 0.0, 1.0]), Some(false));
+        assert_eq!(routh_hurwitz(&[1.0, 2.0, 3.0, 10.0]), Some(false));
+        assert_eq!(routh_hurwitz(&[1.0, 6.0, 11.0, 6.0]), Some(true));
+    }
+
+    /// Every grid entry `(w, v)` is among the polynomial's (frequency within `wtol`, value within 1e-7),
+    /// and every polynomial entry not in the grid passes `genuine`.
+    fn agree(gw: &[f64], gv: &[f64], pw: &[f64], pv: &[f64], wtol: f64, genuine: &dyn Fn(f64, f64) -> bool) -> bool {
+        let near = |a: f64, b: f64, tol: f64| {
+            (a.is_infinite() && b.is_infinite()) || (a - b).abs() <= tol * b.abs().max(1e-12)
+        };
+        let found = |w: f64, v: f64, ow: &[f64], ov: &[f64]| {
+            ow.iter().zip(ov).any(|(x, y)| near(*x, w, wtol) && near(*y, v, 1e-7))
+        };
+        gw.iter().zip(gv).all(|(w, v)| found(*w, *v, pw, pv))
+            && pw.iter().zip(pv).all(|(w, v)| found(*w, *v, gw, gv) || genuine(*w, *v))
+    }
+
+    /// The polynomial method and the dense-grid scan find the same gain and phase crossings on random loops
+    /// of orders 1-9 (random real and complex poles and zeros over four decades, a fifth with an integrator,
+    /// random gain and sign), and
+    /// every minimum of |1 + L| the grid finds.
+    #[test]
+    fn polynomial_method_agrees_with_the_grid_scan() {
+        let mut rng = Lcg(7);
+        let mut compared = 0;
+        for case in 0..2000 {
+            let np = 1 + (rng.next() * 8.0) as usize;
+            let nz = (rng.next() * np as f64) as usize;
+            let mut roots = |k: usize, rng: &mut Lcg| {
+                let mut r: Vec<C64> = vec![];
+                while r.len() < k {
+                    let mag = 10f64.powf(4.0 * rng.next() - 2.0);
+                    let sign = if rng.next() < 0.85 { -1.0 } else { 1.0 };
+                    if r.len() + 2 <= k && rng.next() < 0.5 {
+                        let zeta = 0.02 + 0.9 * rng.next();
+                        let re = sign * zeta * mag;
+                        let im = mag * (1.0 - zeta * zeta).sqrt();
+                        r.push(C64::new(re, im));
+                        r.push(C64::new(re, -im));
+                    } else {
+                        r.push(C64::new(sign * mag, 0.0));
+                    }
+                }
+                r
+            };
+            let p = roots(np, &mut rng);
+            let z = roots(nz, &mut rng);
+            let gain = 10f64.powf(4.0 * rng.next() - 2.0) * if rng.next() < 0.8 { 1.0 } else { -1.0 };
+            let num = poly::scale(&poly::from_roots(&z), gain);
+            let mut den = poly::from_roots(&p);
+            if rng.next() < 0.2 {
+                // An integrator.
+                den.push(0.0);
+            }
+            let l = Tf::new(&num, &den).unwrap();
+            let lp = loop_from_tf(&l).unwrap();
+            let grid = all_margins_grid(&lp);
+            let Some(pm) = all_margins_polynomial(&lp, l.num(), l.den()) else {
+                continue;
+            };
+            compared += 1;
+            // The grid misses crossings below its lowest decade and minima of |1 + L| that dip less than
+            // 1e-9 below their grid neighbours (python-control's polynomial method finds them, as this one
+            // does): every grid crossing is among the polynomial's with the same value, and every extra one is
+            // genuine (a sign change within 1e-6 in frequency, or a local minimum).
+            let one = C64::new(1.0, 0.0);
+            let lnmag = |x: f64| l.freq_eval(x).norm().ln();
+            let im = |x: f64| l.freq_eval(x).im;
+            let dist = |x: f64| (l.freq_eval(x) + one).norm();
+            let crossing =
+                |f: &dyn Fn(f64) -> f64, w: f64| w == 0.0 || f(w * (1.0 - 1e-6)) * f(w * (1.0 + 1e-6)) <= 0.0;
+            let minimum = |w: f64, v: f64| dist(w * 1.001) > v && dist(w / 1.001) > v;
+            let ok = agree(
+                &grid.pm_frequencies,
+                &grid.phase_margins,
+                &pm.pm_frequencies,
+                &pm.phase_margins,
+                1e-8,
+                &|w, _| crossing(&lnmag, w),
+            ) && agree(
+                &grid.gm_frequencies,
+                &grid.gain_margins,
+                &pm.gm_frequencies,
+                &pm.gain_margins,
+                1e-7,
+                &|w, _| crossing(&im, w),
+            ) && agree(
+                &grid.sm_frequencies,
+                &grid.stability_margins,
+                &pm.sm_frequencies,
+                &pm.stability_margins,
+                1e-5,
+                &minimum,
+            );
+            assert!(
+                ok,
+                "case {case}: L = {num:?} / {den:?}\npolynomial {pm:?}\ngrid {grid:?}"
+            );
+        }
+        assert!(compared >= 1990, "only {compared} loops compared");
+    }
 }
