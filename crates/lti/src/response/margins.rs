@@ -844,7 +844,7 @@ mod tests {
         for case in 0..2000 {
             let np = 1 + (rng.next() * 8.0) as usize;
             let nz = (rng.next() * np as f64) as usize;
-            let mut roots = |k: usize, rng: &mut Lcg| {
+            let roots = |k: usize, rng: &mut Lcg| {
                 let mut r: Vec<C64> = vec![];
                 while r.len() < k {
                     let mag = 10f64.powf(4.0 * rng.next() - 2.0);
