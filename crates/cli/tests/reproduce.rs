@@ -329,3 +329,305 @@ fn actuator_table_holds_the_plant_model() {
         .unwrap();
     assert!(close(num(sim, "value"), act.ramp_slope(), 0.05));
 }
+
+// ---------------------------------------------------------------------------------------------------------------
+// The sections built on cefas-sysid, cefas-plant, cefas-control and cefas-rl
+// ---------------------------------------------------------------------------------------------------------------
+
+fn figure_list(run: &Run) -> Vec<String> {
+    sections(run)
+        .iter()
+        .flat_map(|s| {
+            s["detail"]["figures"]
+                .as_array()
+                .cloned()
+                .unwrap_or_default()
+                .into_iter()
+                .map(|f| f.as_str().unwrap().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn no_section_is_pending_and_every_thesis_figure_is_drawn() {
+    let run = quick_run();
+    for s in sections(run) {
+        assert_eq!(s["status"], "computed", "{}: {}", s["id"], s["detail"]);
+    }
+    let figs = figure_list(run);
+    for stem in [
+        "fig3_7_actuator_step",
+        "fig3_9_prbs_actuator",
+        "fig3_10_line_pressure",
+        "fig3_11_compare_data00",
+        "fig3_12_compare_data",
+        "fig3_13_crossval_data",
+        "fig3_14_crossval_data00",
+        "fig3_15_best_candidates",
+        "fig4_1_pzmap_actuator",
+        "fig4_2_pzmap_identified",
+        "fig4_4_pid_line",
+        "fig4_9_lqg_tf71",
+        "fig4_10_lqg_tf051",
+        "fig5_1_line_models",
+        "fig5_2_impulse",
+        "fig5_4_rl_training",
+        "fig5_5_rl_during_training",
+        "fig5_6_rl_final",
+        "comparison_steps",
+    ] {
+        assert!(
+            figs.iter().any(|f| f == &format!("figures/{stem}.svg")),
+            "figure {stem} missing from {figs:?}"
+        );
+    }
+    for t in [
+        "prbs",
+        "line_pressure",
+        "identification",
+        "table3_4",
+        "table5_1",
+        "table5_2_line",
+        "rl_training",
+        "rl_evaluation",
+        "comparison",
+        "comparison_pid",
+    ] {
+        let p = run.dir.path().join(format!("tables/{t}.csv"));
+        assert!(!read_csv(&p).is_empty(), "table {t} empty");
+    }
+}
+
+/// The script B.3/B.4 experiment recomputed here with the library: PRBS (seed 2024, the scenario's default),
+/// actuator from rest, the flipped input applied, movement scaled onto half the largest draft, pressures.
+struct Experiment {
+    u: Vec<f64>,
+    u_applied: Vec<f64>,
+    x: Vec<f64>,
+    p_mean: Vec<f64>,
+    p_peak: Vec<f64>,
+}
+
+fn run_line(u_applied: &[f64]) -> Experiment {
+    use cefas_lti::Plant;
+    let p = cefas_plant::params::PlantParams::default();
+    let mut act = cefas_plant::actuator::ActuatorPlant::new(
+        cefas_plant::actuator::Actuator::full(&p.actuator).unwrap(),
+        0.0,
+    )
+    .unwrap();
+    let rolling = cefas_plant::rolling::RollingModel::new(p.rolling.clone()).unwrap();
+    let gain = 0.5 * rolling.max_draft() / p.actuator.stroke_m;
+    let mut e = Experiment {
+        u: vec![],
+        u_applied: vec![],
+        x: vec![],
+        p_mean: vec![],
+        p_peak: vec![],
+    };
+    let mut y = [0.0; 3];
+    for &uk in u_applied {
+        act.output(&mut y);
+        let s = rolling
+            .solve_exit(p.rolling.entry_thickness_m - gain * y[0].max(0.0))
+            .unwrap();
+        e.x.push(y[0]);
+        e.p_mean.push(s.mean_pressure);
+        e.p_peak.push(s.peak_pressure);
+        act.step(&[uk], 0.1).unwrap();
+        e.u_applied.push(act.applied_voltage());
+    }
+    e
+}
+
+fn b3_experiment() -> Experiment {
+    use rand::SeedableRng;
+    let sig = cefas_sysid::input::B3Preset::default()
+        .generate(&mut rand_chacha::ChaCha8Rng::seed_from_u64(2024))
+        .unwrap();
+    let mut e = run_line(&sig.u_applied);
+    e.u = sig.u;
+    e
+}
+
+#[test]
+fn prbs_and_line_tables_hold_the_simulated_experiment() {
+    let run = quick_run();
+    let e = b3_experiment();
+    let rows = read_csv(&run.dir.path().join("tables/prbs.csv"));
+    let get = |q: &str| num(rows.iter().find(|r| r["quantity"] == q).unwrap(), "cefas");
+    assert_eq!(get("samples"), 1001.0);
+    let xmax = e.x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    assert!(close(get("largest movement (m)"), xmax, 1e-12));
+    assert!(xmax <= 0.1524 + 1e-12 && e.x.iter().all(|x| *x >= -1e-12));
+    let low = e.x.iter().filter(|x| **x <= 1e-9).count() as f64;
+    assert_eq!(get("samples on the lower stop"), low);
+    let rows = read_csv(&run.dir.path().join("tables/line_pressure.csv"));
+    let peak = rows.iter().find(|r| r["zone"] == "(0,0)").unwrap();
+    let pmax = e.p_peak.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    assert!(close(num(peak, "max (Pa)"), pmax, 1e-12));
+    let mean = rows.iter().find(|r| r["zone"] == "(−1.25,0)").unwrap();
+    let m = e.p_mean.iter().sum::<f64>() / e.p_mean.len() as f64;
+    assert!(close(num(mean, "mean (Pa)"), m, 1e-12));
+}
+
+#[test]
+fn table_3_4_holds_the_library_estimate_of_tf051() {
+    use cefas_sysid::compare::compare_tf;
+    use cefas_sysid::tfest::{tfest, InitialCondition, TfestOptions};
+    let run = quick_run();
+    let e = b3_experiment();
+    let d00 = cefas_sysid::IdData::siso(e.p_peak.clone(), e.u.clone(), 0.1).unwrap();
+    let d = cefas_sysid::IdData::siso(e.p_mean.clone(), e.u.clone(), 0.1).unwrap();
+    let (est, val00, val) = (d00.slice(0..801).unwrap(), d00.slice(801..1001).unwrap(), d.slice(801..1001).unwrap());
+    let opts = TfestOptions {
+        enforce_stability: true,
+        ..TfestOptions::default()
+    };
+    let m = tfest(&est, 5, 1, &opts).unwrap();
+    let rows = read_csv(&run.dir.path().join("tables/table3_4.csv"));
+    let r = rows.iter().find(|r| r["model"] == "tf051").expect("tf051 row");
+    assert_eq!(num(r, "fit estimation (%) thesis"), 24.51);
+    assert_eq!(num(r, "FPE thesis"), 1.44e14);
+    assert!(close(num(r, "fit estimation (%) cefas"), m.metrics.fit, 1e-6), "{r:?} vs {}", m.metrics.fit);
+    assert!(close(num(r, "MSE cefas"), m.metrics.mse, 1e-6));
+    assert!(close(num(r, "FPE cefas"), m.metrics.fpe, 1e-6));
+    let np = m.params.len();
+    let v = compare_tf(&m.model, m.delay, &val, InitialCondition::Estimate, np).unwrap();
+    let v00 = compare_tf(&m.model, m.delay, &val00, InitialCondition::Estimate, np).unwrap();
+    assert!(close(num(r, "fit data_val (%) cefas"), v.metrics.fit, 1e-6));
+    assert!(close(num(r, "fit data00_val (%) cefas"), v00.metrics.fit, 1e-6));
+    // every model of script B.5 is in the sweep table
+    let sweep = read_csv(&run.dir.path().join("tables/identification.csv"));
+    assert_eq!(sweep.len(), 10, "{sweep:?}");
+    let rows = read_csv(&run.dir.path().join("tables/table3_4.csv"));
+    assert_eq!(rows.len(), 2);
+}
+
+#[test]
+fn table_5_1_holds_the_library_fit_of_tf21_sys() {
+    use cefas_sysid::compare::compare_tf;
+    use cefas_sysid::input::{multisine, rbs, InputOptions, SineData};
+    use cefas_sysid::tfest::{tfest, InitialCondition, TfestOptions};
+    use rand::SeedableRng;
+    let run = quick_run();
+    let e = b3_experiment();
+    let est = cefas_sysid::IdData::siso(e.p_mean.clone(), e.u_applied.clone(), 0.1).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2025);
+    let per_u = multisine(
+        &InputOptions {
+            period: 500,
+            n_periods: 2,
+            band: [0.0, 1.0],
+            range: [-10.0, 10.0],
+        },
+        &SineData {
+            n_sinusoids: 12,
+            n_trials: 15,
+            grid_skip: 2,
+        },
+        &mut rng,
+    )
+    .unwrap()
+    .u;
+    let non_u = rbs(&InputOptions::new(1000), &mut rng).unwrap();
+    let per = run_line(&per_u);
+    let non = run_line(&non_u);
+    let per = cefas_sysid::IdData::siso(per.p_mean, per.u_applied, 0.1).unwrap();
+    let non = cefas_sysid::IdData::siso(non.p_mean, non.u_applied, 0.1).unwrap();
+    let opts = TfestOptions {
+        enforce_stability: true,
+        ..TfestOptions::default()
+    };
+    let m = tfest(&est, 2, 1, &opts).unwrap();
+    let cp = compare_tf(&m.model, m.delay, &per, InitialCondition::Estimate, 4).unwrap();
+    let cn = compare_tf(&m.model, m.delay, &non, InitialCondition::Estimate, 4).unwrap();
+    let rows = read_csv(&run.dir.path().join("tables/table5_1.csv"));
+    let r = rows.iter().find(|r| r["model"] == "tf21_sys").unwrap();
+    assert_eq!(num(r, "fit periodic (%) thesis"), 61.75);
+    assert_eq!(num(r, "fit non-periodic (%) thesis"), 39.93);
+    assert!(close(num(r, "fit estimation (%) cefas"), m.metrics.fit, 1e-6));
+    assert!(close(num(r, "fit periodic (%) cefas"), cp.metrics.fit, 1e-6));
+    assert!(close(num(r, "fit non-periodic (%) cefas"), cn.metrics.fit, 1e-6));
+}
+
+#[test]
+fn rl_tables_hold_the_written_policy_and_its_evaluation() {
+    use cefas_lti::{convert::tf2ss, SsPlant};
+    use cefas_rl::evaluate::{metrics, references, rollout};
+    use rand::SeedableRng;
+    let run = quick_run();
+    let dir = run.dir.path().join("rl");
+    let log = read_csv(&run.dir.path().join("tables/rl_training.csv"));
+    assert_eq!(log.len(), 3, "quick run trains 3 episodes");
+    let cfg: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("config.json")).unwrap()).unwrap();
+    assert_eq!(cfg["plant"], "tf21_sys");
+    assert_eq!(cfg["seed"], 1);
+    let env: cefas_rl::EnvParams = serde_json::from_value(cfg["env"].clone()).unwrap();
+    let policy: cefas_rl::Policy =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("policy.json")).unwrap()).unwrap();
+    let plant = SsPlant::new(tf2ss(&thesis_tf("tf21_sys")).unwrap());
+    let mut e = cefas_rl::ThesisEnv::new(plant, env.clone()).unwrap();
+    let refs = references(&env, 5, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2024));
+    let rows = read_csv(&run.dir.path().join("tables/rl_evaluation.csv"));
+    assert_eq!(rows.len(), 5);
+    for (r, row) in refs.iter().zip(&rows) {
+        let m = metrics(&rollout(&mut e, &policy, *r).unwrap());
+        assert!(close(num(row, "reference (MPa)"), *r, 1e-12));
+        let got = num(row, "IAE (MPa s)");
+        assert!(close(got, m.iae, 1e-9), "IAE {got} vs {}", m.iae);
+        assert_eq!(row["terminated"], if m.terminated { "yes" } else { "no" });
+    }
+}
+
+#[test]
+fn comparison_has_pid_lqg_and_rl_for_every_identified_plant() {
+    let run = quick_run();
+    let rows = read_csv(&run.dir.path().join("tables/comparison.csv"));
+    for plant in ["tf21_sys", "tf71", "tf051"] {
+        for c in ["PID", "LQG", "RL (DDPG)"] {
+            assert!(
+                rows.iter().any(|r| r["plant"] == plant && r["controller"] == c),
+                "{plant}/{c} missing"
+            );
+        }
+    }
+    // PID and LQG run on tf21_sys and track (no termination)
+    for c in ["PID", "LQG"] {
+        let r = rows
+            .iter()
+            .find(|r| r["plant"] == "tf21_sys" && r["controller"] == c)
+            .unwrap();
+        assert_eq!(num(r, "references"), 5.0);
+        assert_eq!(num(r, "terminations"), 0.0, "{c} on tf21_sys: {r:?}");
+    }
+    // cefas compare's rows: table 5.2's tf21_sys row reproduced
+    let pid = read_csv(&run.dir.path().join("tables/comparison_pid.csv"));
+    let r = pid
+        .iter()
+        .find(|r| r["plant"] == "tf21_sys" && r["controller"] == "thesis")
+        .unwrap();
+    assert!((num(r, "rise time (s)") - 1.44).abs() < 0.05);
+    let line = read_csv(&run.dir.path().join("tables/table5_2_line.csv"));
+    assert_eq!(line.len(), 2);
+    assert!(close(num(&line[0], "Kp"), 6.6, 1e-12), "thesis gain ×1e6");
+}
+
+#[test]
+fn bad_scenarios_of_the_new_sections_exit_2_naming_the_key() {
+    for (body, key) in [
+        ("[identification]\ndraft_fraction = 2.0\n", "identification.draft_fraction"),
+        ("[identification]\nestimation_samples = 5\n", "identification.estimation_samples"),
+        ("[identification]\nmax_iteration = 5\n", "max_iteration"),
+        ("[rl]\nepisodes = 0\n", "rl.episodes"),
+        ("[rl]\nseed = \"one\"\n", "seed"),
+        ("[rl]\nepisode = 3\n", "episode"),
+        ("[line_pid]\nts = -1.0\n", "line_pid.ts"),
+        ("[line_pid]\nstep_percent = 0.0\n", "line_pid.step_percent"),
+    ] {
+        let (code, err) = run_with_config(body);
+        assert_eq!(code, Some(2), "{body}: {err}");
+        assert!(err.contains(key), "{body}: {err}");
+    }
+}

@@ -114,24 +114,38 @@ fn failed_row(plant: &str, who: &str, note: String) -> Row {
     }
 }
 
-/// Runs a sampled PID on the nonlinear line from the trim for a reference step; returns the row.
-fn line_row(line0: &Line, x0: &[f64], p0: f64, step: f64, ts: f64, who: &str, g: &PidGains) -> Row {
+/// Runs a sampled PID (back-calculation anti-windup, ±10 V) on the nonlinear line from the trim state `x0` for a
+/// reference step `p0 -> p0 + step` (MPa) over `t_final` seconds; the closed-loop trajectory (fig. 4.4).
+pub fn line_step_sim(
+    line0: &Line,
+    x0: &[f64],
+    p0: f64,
+    step: f64,
+    ts: f64,
+    t_final: f64,
+    g: &PidGains,
+) -> anyhow::Result<cefas_control::SimResult> {
     let mut line = line0.clone();
-    let mut run = || -> anyhow::Result<Row> {
-        // the ±10 V limit is the simulator's (the actuator's); the PID learns the applied voltage via `applied`
-        let params = DiscretePidParams::new(*g, ts).anti_windup(AntiWindup::BackCalculation { tt: None });
-        let mut pid = DiscretePid::new(params)?;
-        let mut o = SimOptions::new(3.0).limits(-10.0, 10.0);
-        o.x0 = Some(x0.to_vec());
-        // the controller works on deviations from the trim: reference and output offsets cancel in e = r - y,
-        // and the integrator starts at the trim voltage (zero).
-        let refs = [Reference::Step {
-            t0: 0.0,
-            from: p0,
-            to: p0 + step,
-        }];
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-        let res = simulate(&mut line, &mut pid, &refs, &o, &mut rng)?;
+    // the ±10 V limit is the simulator's (the actuator's); the PID learns the applied voltage via `applied`
+    let params = DiscretePidParams::new(*g, ts).anti_windup(AntiWindup::BackCalculation { tt: None });
+    let mut pid = DiscretePid::new(params)?;
+    let mut o = SimOptions::new(t_final).limits(-10.0, 10.0);
+    o.x0 = Some(x0.to_vec());
+    // the controller works on deviations from the trim: reference and output offsets cancel in e = r - y,
+    // and the integrator starts at the trim voltage (zero).
+    let refs = [Reference::Step {
+        t0: 0.0,
+        from: p0,
+        to: p0 + step,
+    }];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    Ok(simulate(&mut line, &mut pid, &refs, &o, &mut rng)?)
+}
+
+/// Runs a sampled PID on the nonlinear line from the trim for a reference step; returns the row.
+pub fn line_row(line0: &Line, x0: &[f64], p0: f64, step: f64, ts: f64, who: &str, g: &PidGains) -> Row {
+    let run = || -> anyhow::Result<Row> {
+        let res = line_step_sim(line0, x0, p0, step, ts, 3.0, g)?;
         let si = cefas_control::metrics::step_info(&res.t, &res.y[0], p0, p0 + step)?;
         let settled = si.settling_time.is_finite();
         Ok(Row {

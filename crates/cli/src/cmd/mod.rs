@@ -11,6 +11,8 @@ pub mod model;
 pub mod pid;
 pub mod plot;
 pub mod reproduce;
+pub mod reproduce_control;
+pub mod reproduce_ident;
 pub mod riccati;
 pub mod simulate;
 pub mod train;

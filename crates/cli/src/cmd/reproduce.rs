@@ -8,7 +8,9 @@
 //! The scenario file (`--config`) overrides any default: one TOML table per section, unknown keys and
 //! out-of-range values rejected with the key named (exit code 2).
 
+use std::cell::RefCell;
 use std::path::PathBuf;
+use std::rc::Rc;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -17,6 +19,8 @@ use serde::Deserialize;
 use serde_json::json;
 
 use crate::cmd::plot as pd;
+use crate::cmd::reproduce_control::{self as rc, LinePidCfg, RlCfg, RlRun};
+use crate::cmd::reproduce_ident::{self as ri, IdentCfg};
 use crate::common::{self, CommonArgs};
 use crate::plot::{self, Figure, Panel, Series};
 use crate::report::{self, Cell, Entry, FigureRef, Outcome, Section, Table};
@@ -56,6 +60,12 @@ pub struct Config {
     pub stability: StabilityCfg,
     /// Linear actuator (figs. 3.7, 4.1).
     pub actuator: ActuatorCfg,
+    /// PRBS experiment and identification (figs. 3.9-3.15, 5.1; tables 3.4, 5.1).
+    pub identification: IdentCfg,
+    /// PID on the nonlinear line (fig. 4.4, table 5.2 row 1).
+    pub line_pid: LinePidCfg,
+    /// DDPG training and evaluation (figs. 5.4-5.6) and the comparison's references.
+    pub rl: RlCfg,
 }
 
 impl Default for Config {
@@ -65,6 +75,9 @@ impl Default for Config {
             models: ModelsCfg::default(),
             stability: StabilityCfg::default(),
             actuator: ActuatorCfg::default(),
+            identification: IdentCfg::default(),
+            line_pid: LinePidCfg::default(),
+            rl: RlCfg::default(),
         }
     }
 }
@@ -121,18 +134,18 @@ impl Default for ActuatorCfg {
     }
 }
 
-fn range_err(key: &str, msg: impl std::fmt::Display) -> anyhow::Error {
+pub(crate) fn range_err(key: &str, msg: impl std::fmt::Display) -> anyhow::Error {
     common::input_error(format!("config key `{key}`: {msg}"))
 }
 
-fn check_pos(key: &str, v: f64) -> Result<()> {
+pub(crate) fn check_pos(key: &str, v: f64) -> Result<()> {
     if !(v.is_finite() && v > 0.0) {
         return Err(range_err(key, format!("must be positive and finite, got {v}")));
     }
     Ok(())
 }
 
-fn check_count(key: &str, v: usize, lo: usize, hi: usize) -> Result<()> {
+pub(crate) fn check_count(key: &str, v: usize, lo: usize, hi: usize) -> Result<()> {
     if !(lo..=hi).contains(&v) {
         return Err(range_err(key, format!("must be within {lo}..={hi}, got {v}")));
     }
@@ -153,6 +166,9 @@ impl Config {
                 format!("must be nonzero within ±10 V, got {v}"),
             ));
         }
+        self.identification.validate()?;
+        self.line_pid.validate()?;
+        self.rl.validate()?;
         Ok(())
     }
 
@@ -160,12 +176,19 @@ impl Config {
     pub fn quicken(&mut self) {
         self.models.impulse_points = self.models.impulse_points.min(1501);
         self.stability.nyquist_points = self.stability.nyquist_points.min(2000);
+        self.rl.episodes = self.rl.episodes.min(QUICK_EPISODES);
+        self.rl.references = self.rl.references.min(QUICK_REFERENCES);
     }
 }
 
 // -------------------------------------------------------------------------------------------------------------
 // The run
 // -------------------------------------------------------------------------------------------------------------
+
+/// Episodes of the RL training in `--quick`.
+pub const QUICK_EPISODES: usize = 3;
+/// Evaluation references in `--quick`.
+pub const QUICK_REFERENCES: usize = 5;
 
 /// What a section function sees: the scenario, the output folder, and whether the run is quick.
 pub struct Ctx {
@@ -175,9 +198,18 @@ pub struct Ctx {
     pub out: PathBuf,
     /// `--quick`.
     pub quick: bool,
+    /// The progress bar (hidden without a terminal display).
+    pub bar: indicatif::ProgressBar,
+    /// The RL training run, shared by the RL and comparison sections.
+    pub rl: RefCell<Option<Rc<RlRun>>>,
 }
 
 impl Ctx {
+    /// Shows what the run is doing now.
+    pub fn progress(&self, msg: &str) {
+        self.bar.set_message(msg.to_string());
+    }
+
     /// Writes a figure as `figures/<stem>.svg` (+ `.png`) and returns its reference for the page.
     pub fn figure(&self, stem: &str, fig: &Figure, caption: &str) -> Result<FigureRef> {
         let path = self.out.join("figures").join(format!("{stem}.svg"));
@@ -205,14 +237,14 @@ fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> {
             "prbs",
             "Identification input: PRBS and actuator movement",
             "figs. 3.8, 3.9",
-            sec_pending_prbs,
+            ri::sec_prbs,
         ),
-        ("line", "Pressure from the line", "fig. 3.10", sec_pending_line),
+        ("line", "Pressure from the line", "fig. 3.10", ri::sec_line),
         (
             "identification",
             "System identification: sweeps and cross-validation",
             "figs. 3.11-3.15, 5.1; tables 3.4, 5.1",
-            sec_pending_ident,
+            ri::sec_ident,
         ),
         (
             "models",
@@ -248,13 +280,13 @@ fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> {
             "rl",
             "Reinforcement learning: training and responses",
             "figs. 5.4-5.6",
-            sec_pending_rl,
+            rc::sec_rl,
         ),
         (
             "comparison",
             "Controller comparison per plant",
             "table 5.2 extended",
-            sec_pending_comparison,
+            rc::sec_comparison,
         ),
     ]
 }
@@ -269,12 +301,7 @@ pub fn run(args: Args) -> Result<()> {
         cfg.quicken();
     }
     cfg.validate()?;
-    let ctx = Ctx {
-        cfg,
-        out: args.out.clone(),
-        quick: args.quick,
-    };
-    std::fs::create_dir_all(&ctx.out).with_context(|| format!("cannot create {}", ctx.out.display()))?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("cannot create {}", args.out.display()))?;
     let all = sections();
     let chosen: Vec<_> = all
         .into_iter()
@@ -291,6 +318,13 @@ pub fn run(args: Args) -> Result<()> {
         b
     } else {
         indicatif::ProgressBar::hidden()
+    };
+    let ctx = Ctx {
+        cfg,
+        out: args.out.clone(),
+        quick: args.quick,
+        bar: bar.clone(),
+        rl: RefCell::new(None),
     };
     let t0 = Instant::now();
     let mut entries = Vec::new();
@@ -421,10 +455,6 @@ fn cplx_str(z: &C64) -> String {
     }
 }
 
-fn pending(what: &str) -> Result<Outcome> {
-    Ok(Outcome::Pending(what.to_string()))
-}
-
 // -------------------------------------------------------------------------------------------------------------
 // Sections
 // -------------------------------------------------------------------------------------------------------------
@@ -518,7 +548,6 @@ fn sec_actuator(ctx: &Ctx) -> Result<Outcome> {
 fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
     use cefas_control::sim::{closed_loop, closed_loop_step_info, tf_step};
     use cefas_control::PidGains;
-    let _ = ctx;
     let models = thesis_models()?;
     let mut s = Section::default();
     s.text.push(
@@ -615,11 +644,11 @@ fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
         s.figures.push(ctx.figure(&stem, &Figure::single(p), cap)?);
     }
     s.tables.push(tab);
-    s.notes.push(
-        "The CEFAS/hot-rolling row of table 5.2 (fig. 4.4, PID on the nonlinear line) needs the closed-loop \
-         simulation of the line; it is not part of this section yet."
-            .into(),
-    );
+    ctx.progress("PID on the nonlinear line (fig. 4.4)");
+    let (figs, tab_line, notes) = rc::line_pid(ctx)?;
+    s.figures.extend(figs);
+    s.tables.push(tab_line);
+    s.notes.extend(notes);
     Ok(Outcome::Done(s))
 }
 
@@ -713,26 +742,6 @@ fn sec_lqg(ctx: &Ctx) -> Result<Outcome> {
     }
     s.tables.push(tab);
     Ok(Outcome::Done(s))
-}
-
-fn sec_pending_prbs(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs the PRBS input design (cefas-sysid `input`) and the actuator simulation (cefas-plant)")
-}
-
-fn sec_pending_line(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs the coupled line (cefas-plant `line`)")
-}
-
-fn sec_pending_ident(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs continuous-time identification (cefas-sysid `tfest`, order sweeps) and the line (cefas-plant)")
-}
-
-fn sec_pending_rl(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs the DDPG agent and its training (cefas-rl)")
-}
-
-fn sec_pending_comparison(_ctx: &Ctx) -> Result<Outcome> {
-    pending("needs PID, LQG and RL controllers on every plant (cefas-control, cefas-rl)")
 }
 
 /// Fig. 4.2 and the identified models' poles/zeros: tables 3.4 and 5.1 as printed, with what the printed
