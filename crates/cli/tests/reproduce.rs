@@ -121,7 +121,7 @@ fn every_figure_is_a_valid_svg_with_axes_and_data() {
             // axes: tick labels and axis descriptions
             assert!(svg.matches("<text").count() >= 10, "{rel}: too few text elements");
             assert!(
-                svg.contains("axis") || svg.contains("time (s)") || svg.contains("(rad/s)"),
+                svg.contains("axis") || svg.contains("time (s)") || svg.contains("(rad/s)") || svg.contains("episode"),
                 "{rel}: no axis label"
             );
             // data: a long polyline, or markers (pole-zero maps)
@@ -411,11 +411,9 @@ struct Experiment {
 fn run_line(u_applied: &[f64]) -> Experiment {
     use cefas_lti::Plant;
     let p = cefas_plant::params::PlantParams::default();
-    let mut act = cefas_plant::actuator::ActuatorPlant::new(
-        cefas_plant::actuator::Actuator::full(&p.actuator).unwrap(),
-        0.0,
-    )
-    .unwrap();
+    let mut act =
+        cefas_plant::actuator::ActuatorPlant::new(cefas_plant::actuator::Actuator::full(&p.actuator).unwrap(), 0.0)
+            .unwrap();
     let rolling = cefas_plant::rolling::RollingModel::new(p.rolling.clone()).unwrap();
     let gain = 0.5 * rolling.max_draft() / p.actuator.stroke_m;
     let mut e = Experiment {
@@ -479,7 +477,11 @@ fn table_3_4_holds_the_library_estimate_of_tf051() {
     let e = b3_experiment();
     let d00 = cefas_sysid::IdData::siso(e.p_peak.clone(), e.u.clone(), 0.1).unwrap();
     let d = cefas_sysid::IdData::siso(e.p_mean.clone(), e.u.clone(), 0.1).unwrap();
-    let (est, val00, val) = (d00.slice(0..801).unwrap(), d00.slice(801..1001).unwrap(), d.slice(801..1001).unwrap());
+    let (est, val00, val) = (
+        d00.slice(0..801).unwrap(),
+        d00.slice(801..1001).unwrap(),
+        d.slice(801..1001).unwrap(),
+    );
     let opts = TfestOptions {
         enforce_stability: true,
         ..TfestOptions::default()
@@ -489,7 +491,11 @@ fn table_3_4_holds_the_library_estimate_of_tf051() {
     let r = rows.iter().find(|r| r["model"] == "tf051").expect("tf051 row");
     assert_eq!(num(r, "fit estimation (%) thesis"), 24.51);
     assert_eq!(num(r, "FPE thesis"), 1.44e14);
-    assert!(close(num(r, "fit estimation (%) cefas"), m.metrics.fit, 1e-6), "{r:?} vs {}", m.metrics.fit);
+    assert!(
+        close(num(r, "fit estimation (%) cefas"), m.metrics.fit, 1e-6),
+        "{r:?} vs {}",
+        m.metrics.fit
+    );
     assert!(close(num(r, "MSE cefas"), m.metrics.mse, 1e-6));
     assert!(close(num(r, "FPE cefas"), m.metrics.fpe, 1e-6));
     let np = m.params.len();
@@ -617,8 +623,14 @@ fn comparison_has_pid_lqg_and_rl_for_every_identified_plant() {
 #[test]
 fn bad_scenarios_of_the_new_sections_exit_2_naming_the_key() {
     for (body, key) in [
-        ("[identification]\ndraft_fraction = 2.0\n", "identification.draft_fraction"),
-        ("[identification]\nestimation_samples = 5\n", "identification.estimation_samples"),
+        (
+            "[identification]\ndraft_fraction = 2.0\n",
+            "identification.draft_fraction",
+        ),
+        (
+            "[identification]\nestimation_samples = 5\n",
+            "identification.estimation_samples",
+        ),
         ("[identification]\nmax_iteration = 5\n", "max_iteration"),
         ("[rl]\nepisodes = 0\n", "rl.episodes"),
         ("[rl]\nseed = \"one\"\n", "seed"),

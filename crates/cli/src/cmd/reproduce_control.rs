@@ -140,12 +140,20 @@ pub fn line_pid(ctx: &Ctx) -> Result<(Vec<crate::report::FigureRef>, Table, Vec<
     );
     let mut series = Vec::new();
     let mut notes = Vec::new();
-    for (i, (who, g)) in [("thesis gains ×1e6", thesis), ("cefas pidtune PIDF", tuned)].iter().enumerate() {
+    for (i, (who, g)) in [("thesis gains ×1e6", thesis), ("cefas pidtune PIDF", tuned)]
+        .iter()
+        .enumerate()
+    {
         let res = compare::line_step_sim(&line_at, &tr.state, c.pressure, step, c.ts, c.t_final, g);
         let (rise, settle, os, stable) = match &res {
             Ok(r) => {
                 let si = cefas_control::metrics::step_info(&r.t, &r.y[0], c.pressure, c.pressure + step)?;
-                (si.rise_time, si.settling_time, si.overshoot, si.settling_time.is_finite())
+                (
+                    si.rise_time,
+                    si.settling_time,
+                    si.overshoot,
+                    si.settling_time.is_finite(),
+                )
             }
             Err(e) => {
                 notes.push(format!("{who}: the simulation stopped: {e:#}"));
@@ -300,7 +308,11 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     // fig. 5.4-like: training curve
     let ep: Vec<f64> = run.log.iter().map(|r| r.episode as f64).collect();
     let mut p = Panel::new("Training on tf21_sys", "episode", "episode reward");
-    p.series.push(Series::new("episode reward", ep.clone(), run.log.iter().map(|r| r.reward).collect()));
+    p.series.push(Series::new(
+        "episode reward",
+        ep.clone(),
+        run.log.iter().map(|r| r.reward).collect(),
+    ));
     p.series.push(Series::new(
         format!("average over {} episodes", c.train.window),
         ep,
@@ -322,10 +334,7 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     );
     for (i, (e, pol)) in run.snapshots.iter().enumerate() {
         let tr = rollout(&mut env, pol, r_mid)?;
-        let label = format!(
-            "after episode {e}{}",
-            if tr.terminated { " (terminated)" } else { "" }
-        );
+        let label = format!("after episode {e}{}", if tr.terminated { " (terminated)" } else { "" });
         p.series.push(Series::new(label, traj_t(&tr), tr.y.clone()).color(i));
     }
     p.series.push(
@@ -346,26 +355,38 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     for (i, &r) in refs.iter().enumerate() {
         let tr = rollout(&mut env, &run.policy, r)?;
         let t = traj_t(&tr);
-        p1.series.push(Series::new(format!("r = {r} MPa"), t.clone(), tr.y.clone()).color(i));
+        p1.series
+            .push(Series::new(format!("r = {r} MPa"), t.clone(), tr.y.clone()).color(i));
         p1.series.push(
             Series::new("", vec![0.0, c.env.final_time], vec![r, r])
                 .dashed()
                 .color(plot::GREY),
         );
-        p2.series.push(Series::new(format!("r = {r} MPa"), t[..tr.u.len()].to_vec(), tr.u.clone()).color(i));
+        p2.series
+            .push(Series::new(format!("r = {r} MPa"), t[..tr.u.len()].to_vec(), tr.u.clone()).color(i));
     }
     p1.legend = plot::Legend::LowerRight;
     p2.legend = plot::Legend::UpperRight;
     s.figures.push(ctx.figure(
         "fig5_6_rl_final",
-        &Figure::stacked("The trained agent with the complete reward function (fig. 5.6)", vec![p1, p2]),
+        &Figure::stacked(
+            "The trained agent with the complete reward function (fig. 5.6)",
+            vec![p1, p2],
+        ),
         "Fig. 5.6: the final policy at three references (dashed), pressure (top) and voltage (bottom).",
     )?);
     // tables
     let mut tl = Table::new(
         "rl_training",
         "Training log (one row per episode)",
-        &["episode", "steps", "reward", "average reward", "terminated", "critic loss"],
+        &[
+            "episode",
+            "steps",
+            "reward",
+            "average reward",
+            "terminated",
+            "critic loss",
+        ],
     );
     for r in &run.log {
         tl.row(vec![
@@ -449,7 +470,10 @@ impl SsController {
     /// From a discrete model with two inputs `[r, y]` and one output.
     pub fn new(sys: &Ss, name: &str) -> Result<Self> {
         let ts = sys.ts().context("the controller must be discrete")?;
-        anyhow::ensure!(sys.n_inputs() == 2 && sys.n_outputs() == 1, "controller must map [r; y] to u");
+        anyhow::ensure!(
+            sys.n_inputs() == 2 && sys.n_outputs() == 1,
+            "controller must map [r; y] to u"
+        );
         Ok(SsController {
             a: sys.a().clone(),
             b: sys.b().clone(),
@@ -520,7 +544,10 @@ pub fn pid_controller(g: &Tf, env: &EnvParams) -> Result<(cefas_control::Discret
     let k = &tuned.gains;
     Ok((
         cefas_control::DiscretePid::new(p)?,
-        format!("pidtune PIDF: Kp {:.3e}, Ki {:.3e}, Kd {:.3e}, Tf {:.3e}", k.kp, k.ki, k.kd, k.tf),
+        format!(
+            "pidtune PIDF: Kp {:.3e}, Ki {:.3e}, Kd {:.3e}, Tf {:.3e}",
+            k.kp, k.ki, k.kd, k.tf
+        ),
     ))
 }
 
@@ -588,12 +615,18 @@ pub fn compare_plant(plant: &str, refs: &[f64], policy: Option<&Policy>) -> Resu
     match policy {
         Some(p) => ctrls.push((
             "RL (DDPG)".into(),
-            PolicyController::new(p.clone(), env.clone())
-                .map(|c| (Box::new(c) as Box<dyn Controller>, format!("policy {:016x}", p.checksum()))),
+            PolicyController::new(p.clone(), env.clone()).map(|c| {
+                (
+                    Box::new(c) as Box<dyn Controller>,
+                    format!("policy {:016x}", p.checksum()),
+                )
+            }),
         )),
         None => ctrls.push((
             "RL (DDPG)".into(),
-            Err(anyhow::anyhow!("not trained on {plant} in this report (cefas train --plant {plant})")),
+            Err(anyhow::anyhow!(
+                "not trained on {plant} in this report (cefas train --plant {plant})"
+            )),
         )),
     }
     for (name, c) in ctrls {
@@ -664,11 +697,7 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
         let res = compare_plant(plant, &refs, pol)?;
         let (_, env) = plant_mpa(plant)?;
         let r_mid = 0.5 * (env.reference_min + env.reference_max);
-        let mut p = Panel::new(
-            format!("{plant}: reference {r_mid} MPa"),
-            "time (s)",
-            "pressure (MPa)",
-        );
+        let mut p = Panel::new(format!("{plant}: reference {r_mid} MPa"), "time (s)", "pressure (MPa)");
         for (i, r) in res.iter().enumerate() {
             if r.metrics.is_empty() {
                 tab.row(vec![
@@ -743,10 +772,10 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
         ],
     );
     for r in rows {
-        let (kp, ki, kd, n) = r
-            .gains
-            .map(|g| (g.kp, g.ki, g.kd, g.n()))
-            .unwrap_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN));
+        let (kp, ki, kd, n) =
+            r.gains
+                .map(|g| (g.kp, g.ki, g.kd, g.n()))
+                .unwrap_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN));
         tc.row(vec![
             r.plant.into(),
             r.controller.into(),
@@ -769,7 +798,8 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
             .into(),
     );
     if ctx.quick {
-        s.notes.push("Quick run: the RL policy has trained only a few episodes.".into());
+        s.notes
+            .push("Quick run: the RL policy has trained only a few episodes.".into());
     }
     Ok(Outcome::Done(s))
 }

@@ -199,8 +199,16 @@ pub fn sec_prbs(ctx: &Ctx) -> Result<Outcome> {
     );
     tab.row(vec!["samples".into(), Cell::Num(1001.0), Cell::Num(sig.u.len() as f64)]);
     tab.row(vec!["sample time (s)".into(), Cell::Num(0.1), Cell::Num(sig.ts)]);
-    tab.row(vec!["band low (× Nyquist)".into(), Cell::Num(1.0 / 21.0), Cell::Num(sig.band[0])]);
-    tab.row(vec!["band high (× Nyquist)".into(), Cell::Num(0.1 / 0.14), Cell::Num(sig.band[1])]);
+    tab.row(vec![
+        "band low (× Nyquist)".into(),
+        Cell::Num(1.0 / 21.0),
+        Cell::Num(sig.band[0]),
+    ]);
+    tab.row(vec![
+        "band high (× Nyquist)".into(),
+        Cell::Num(0.1 / 0.14),
+        Cell::Num(sig.band[1]),
+    ]);
     tab.row(vec!["levels (V)".into(), "±10".into(), "±10".into()]);
     tab.row(vec!["level switches".into(), Cell::Empty, Cell::Num(switches as f64)]);
     tab.row(vec!["largest movement (m)".into(), Cell::Empty, Cell::Num(xmax)]);
@@ -243,7 +251,11 @@ pub fn sec_line(ctx: &Ctx) -> Result<Outcome> {
     let mut p1 = Panel::new("Actuator movement", "time (s)", "x_L (m)");
     p1.series.push(series_t("x_L", t, &e.x));
     p1.legend = plot::Legend::None;
-    let mut p2 = Panel::new("Pressure at (−1.25,0): mean roll pressure", "time (s)", "pressure (MPa)");
+    let mut p2 = Panel::new(
+        "Pressure at (−1.25,0): mean roll pressure",
+        "time (s)",
+        "pressure (MPa)",
+    );
     p2.series.push(series_t("mean pressure", t, &mpa(&e.p_mean)).color(1));
     p2.legend = plot::Legend::None;
     let mut p3 = Panel::new("Pressure at (0,0): neutral point", "time (s)", "pressure (MPa)");
@@ -271,7 +283,13 @@ pub fn sec_line(ctx: &Ctx) -> Result<Outcome> {
         ("(0,0)", "neutral-point pressure", &e.p_peak),
     ] {
         let (m, mx, z) = stats(v);
-        tab.row(vec![zone.into(), q.into(), Cell::Num(m), Cell::Num(mx), Cell::Num(z as f64)]);
+        tab.row(vec![
+            zone.into(),
+            q.into(),
+            Cell::Num(m),
+            Cell::Num(mx),
+            Cell::Num(z as f64),
+        ]);
     }
     s.tables.push(tab);
     s.notes.push(
@@ -364,7 +382,7 @@ fn compare_panel(title: &str, val: &IdData, models: &[&Identified], y_label: &st
     let ts = val.ts();
     let y = val.y(0, 0);
     let t: Vec<f64> = (0..y.len()).map(|k| k as f64 * ts).collect();
-    let mut p = Panel::new(title, "time (s, from the start of the validation data)", y_label);
+    let mut p = Panel::new(title, "time (s), from the start of the validation data", y_label);
     p.series.push(
         Series::new("validation data", t.clone(), mpa(y))
             .color(plot::GREY)
@@ -372,17 +390,20 @@ fn compare_panel(title: &str, val: &IdData, models: &[&Identified], y_label: &st
     );
     for (i, m) in models.iter().enumerate() {
         let c = compare_tf(&m.est.model, m.est.delay, val, InitialCondition::Estimate, 0)?;
-        p.series.push(Series::new(fit_label(&m.name, c.metrics.fit), t.clone(), mpa(&c.yhat[0])).color(i));
+        p.series
+            .push(Series::new(fit_label(&m.name, c.metrics.fit), t.clone(), mpa(&c.yhat[0])).color(i));
     }
     p.legend = plot::Legend::UpperRight;
     Ok(p)
 }
 
 /// Thesis' values of table 3.4: (name, fit to estimation %, FPE, MSE).
-pub const TABLE_3_4: [(&str, f64, f64, f64); 2] = [("tf051", 24.51, 1.44e14, 1.39e14), ("tf71", 42.51, 9.75e10, 9.37e10)];
+pub const TABLE_3_4: [(&str, f64, f64, f64); 2] =
+    [("tf051", 24.51, 1.44e14, 1.39e14), ("tf71", 42.51, 9.75e10, 9.37e10)];
 
 /// Thesis' values of table 5.1: (name, poles, zeros, fit periodic %, fit non-periodic %).
-pub const TABLE_5_1: [(&str, usize, usize, f64, f64); 2] = [("tf21_sys", 2, 1, 61.75, 39.93), ("tf71_LA", 7, 1, 11.51, 19.76)];
+pub const TABLE_5_1: [(&str, usize, usize, f64, f64); 2] =
+    [("tf21_sys", 2, 1, 61.75, 39.93), ("tf71_LA", 7, 1, 11.51, 19.76)];
 
 fn tf_str(tf: &Tf) -> String {
     let poly = |c: &[f64]| {
@@ -422,6 +443,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
     ));
     let mut models: Vec<Identified> = Vec::new();
     let mut failures = Vec::new();
+    let mut biproper = Vec::new();
     for (i, (zone, np, nz)) in B5_MODELS.iter().enumerate() {
         ctx.progress(&format!(
             "identification: {} ({}/{})",
@@ -430,15 +452,26 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
             B5_MODELS.len()
         ));
         let est_data = if *zone == "data" { &zd.data.0 } else { &zd.data00.0 };
-        match tfest(est_data, *np, *nz, &opts) {
+        // tfest fits strictly proper models: the thesis' biproper tf11/tf011 become tf10/tf010
+        let nz = if nz >= np {
+            biproper.push(format!(
+                "{} → {}",
+                model_name(zone, *np, *nz),
+                model_name(zone, *np, np - 1)
+            ));
+            np - 1
+        } else {
+            *nz
+        };
+        match tfest(est_data, *np, nz, &opts) {
             Ok(est) => models.push(Identified {
-                name: model_name(zone, *np, *nz),
+                name: model_name(zone, *np, nz),
                 zone,
                 np: *np,
-                nz: *nz,
+                nz,
                 est,
             }),
-            Err(e) => failures.push(format!("{}: {e}", model_name(zone, *np, *nz))),
+            Err(e) => failures.push(format!("{}: {e}", model_name(zone, *np, nz))),
         }
     }
     let by_zone = |z: &str| models.iter().filter(|m| m.zone == z).collect::<Vec<_>>();
@@ -498,7 +531,10 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
     let p2 = compare_panel("Validation using data00_val", &zd.data00.1, &best, "pressure (MPa)")?;
     s.figures.push(ctx.figure(
         "fig3_15_best_candidates",
-        &Figure::stacked("Cross-validation of the best candidates tf71 and tf051 (fig. 3.15)", vec![p1, p2]),
+        &Figure::stacked(
+            "Cross-validation of the best candidates tf71 and tf051 (fig. 3.15)",
+            vec![p1, p2],
+        ),
         "Fig. 3.15: tf71 and tf051 on data_val (top) and data00_val (bottom).",
     )?);
     // the sweep table
@@ -534,7 +570,12 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
             Cell::Num(fv00.metrics.fit),
             Cell::Num(m.est.metrics.mse),
             Cell::Num(m.est.metrics.fpe),
-            if m.est.model.is_stable().unwrap_or(false) { "yes" } else { "no" }.into(),
+            if m.est.model.is_stable().unwrap_or(false) {
+                "yes"
+            } else {
+                "no"
+            }
+            .into(),
             if m.est.converged { "yes" } else { "no" }.into(),
         ]);
     }
@@ -589,6 +630,13 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
     s.tables.push(t51);
     s.figures.push(fig51);
     s.notes.extend(notes51);
+    if !biproper.is_empty() {
+        s.notes.push(format!(
+            "cefas-sysid's tfest estimates strictly proper models (fewer zeros than poles); the thesis' biproper \
+             1-pole/1-zero models are replaced by 1-pole/0-zero models: {}.",
+            biproper.join(", ")
+        ));
+    }
     for f in failures {
         s.notes.push(format!("estimation failed: {f}"));
     }
@@ -683,10 +731,15 @@ fn table_5_1(ctx: &Ctx, opts: &TfestOptions) -> Result<(Table, crate::report::Fi
     let panel = |title: &str, d: &IdData, which: usize| {
         let t: Vec<f64> = (0..d.len(0)).map(|k| k as f64 * d.ts()).collect();
         let mut p = Panel::new(title, "time (s)", "mean pressure (MPa)");
-        p.series.push(Series::new("validation data", t.clone(), mpa(d.y(0, 0))).color(plot::GREY).width(3));
+        p.series.push(
+            Series::new("validation data", t.clone(), mpa(d.y(0, 0)))
+                .color(plot::GREY)
+                .width(3),
+        );
         for (i, (name, _, cp, cn)) in fitted.iter().enumerate() {
             let c = if which == 0 { cp } else { cn };
-            p.series.push(Series::new(fit_label(name, c.metrics.fit), t.clone(), mpa(&c.yhat[0])).color(i));
+            p.series
+                .push(Series::new(fit_label(name, c.metrics.fit), t.clone(), mpa(&c.yhat[0])).color(i));
         }
         p
     };
