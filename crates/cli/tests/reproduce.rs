@@ -253,6 +253,27 @@ fn bad_scenarios_exit_2_naming_the_key() {
 }
 
 #[test]
+fn a_scenario_sets_the_rl_episodes_and_references() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("scenario.toml");
+    std::fs::write(&cfg, "[rl]\nepisodes = 2\nreferences = 2\nseed = 5\n").unwrap();
+    let out = dir.path().join("r");
+    let o = cefas()
+        .args(["reproduce", "--no-progress", "--only", "rl", "--out"])
+        .arg(&out)
+        .arg("--config")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read_csv(&out.join("tables/rl_training.csv")).len(), 2);
+    assert_eq!(read_csv(&out.join("tables/rl_evaluation.csv")).len(), 2);
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("rl/config.json")).unwrap()).unwrap();
+    assert_eq!(c["seed"], 5);
+}
+
+#[test]
 fn a_good_scenario_overrides_defaults() {
     let (code, err) = run_with_config("seed = 7\n[models]\nimpulse_t_final = 100.0\n");
     assert_eq!(code, Some(0), "{err}");
@@ -371,8 +392,8 @@ fn no_section_is_pending_and_every_thesis_figure_is_drawn() {
         "fig4_10_lqg_tf051",
         "fig5_1_line_models",
         "fig5_2_impulse",
-        "fig5_4_rl_training",
-        "fig5_5_rl_during_training",
+        "rl_training_curve",
+        "fig5_4_5_rl_during_training",
         "fig5_6_rl_final",
         "comparison_steps",
     ] {

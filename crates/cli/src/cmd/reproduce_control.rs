@@ -206,7 +206,7 @@ pub fn line_pid(ctx: &Ctx) -> Result<(Vec<crate::report::FigureRef>, Table, Vec<
     notes.push(
         "Fig. 4.4 / table 5.2 row 1: the thesis' gains act on its Simulink line in Pa; on cefas' line (output in \
          MPa, gains ×1e6) the linearization at the trim is an integrator times a lightly damped actuator mode, and \
-         the thesis' gains do not settle it (docs/validation.md, `cefas compare`)."
+         the thesis' gains do not settle it (docs/validation.md, cefas compare)."
             .into(),
     );
     Ok((vec![fig], tab, notes))
@@ -294,7 +294,7 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
          FC 25 on the action, sum, relu, FC 1) on tf21_sys with `cefas train`'s defaults for that plant \
          (docs/validation.md): Ts = {} s, episodes of {} s, reward eq. 4.1, termination outside {}..{} MPa, \
          reference drawn from U({}, {}) MPa at each reset; {} episodes, seed {}. The policy is in rl/policy.json \
-         (`cefas evaluate --policy {}/rl` re-evaluates it).",
+         (cefas evaluate --policy {}/rl re-evaluates it).",
         c.env.sample_time,
         c.env.final_time,
         c.env.y_min,
@@ -320,7 +320,7 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     ));
     p.legend = plot::Legend::LowerRight;
     s.figures.push(ctx.figure(
-        "fig5_4_rl_training",
+        "rl_training_curve",
         &Figure::single(p),
         "Training curve: reward per episode and its running average (the thesis' Episode Manager view).",
     )?);
@@ -344,7 +344,7 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     );
     p.legend = plot::Legend::LowerRight;
     s.figures.push(ctx.figure(
-        "fig5_5_rl_during_training",
+        "fig5_4_5_rl_during_training",
         &Figure::single(p),
         "Figs. 5.4/5.5: how the agent's response changes as it learns (first episode, half way, end).",
     )?);
@@ -402,7 +402,7 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     let (ms, sum) = evaluate_policy(&c.plant, &c.env, &run.policy, nref, EVAL_SEED)?;
     let mut te = Table::new(
         "rl_evaluation",
-        &format!("The final policy on {nref} random references (seed {EVAL_SEED}, as `cefas evaluate`)"),
+        &format!("The final policy on {nref} random references (seed {EVAL_SEED}, as cefas evaluate)"),
         &[
             "reference (MPa)",
             "steady-state error (%)",
@@ -649,7 +649,8 @@ pub fn compare_plant(plant: &str, refs: &[f64], policy: Option<&Policy>) -> Resu
             Err(e) => out.push(CompareResult {
                 plant: plant.into(),
                 controller: name,
-                note: format!("{e:#}"),
+                // the first clause: pidtune explains a failure at length
+                note: format!("{e:#}").split(';').next().unwrap_or_default().to_string(),
                 metrics: vec![],
                 trajectory: None,
             }),
@@ -665,7 +666,7 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
     let mut s = Section::default();
     let nref = ctx.cfg.rl.references;
     s.text.push(format!(
-        "Every controller runs in the same sampled loop (`cefas evaluate`'s): Ts = 0.1 s, the pressure (MPa) \
+        "Every controller runs in the same sampled loop (that of cefas evaluate): Ts = 0.1 s, the pressure (MPa) \
          measured each sample, the voltage clipped to the plant's range, 200 s per reference, a run stopped when \
          the pressure leaves −50..150 MPa. {nref} references from U(20, 80) MPa (seed {EVAL_SEED}). PID: cefas' \
          pidtune PIDF (60° phase margin). LQG: discrete tracking LQG with integral action (Bryson weights). RL: \
@@ -749,12 +750,12 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
     )?);
     s.tables.push(tab);
     // cefas compare's table: the thesis' gains and the tuned PID on every plant, nonlinear line included
-    ctx.progress("comparison: PID table of `cefas compare`");
+    ctx.progress("comparison: PID table of cefas compare");
     let lp = &ctx.cfg.line_pid;
     let rows = compare::rows(lp.pressure, lp.step_percent, lp.ts)?;
     let mut tc = Table::new(
         "comparison_pid",
-        "`cefas compare`: table 5.2's gains and cefas' pidtune on every plant (continuous LTI loops; the nonlinear \
+        "cefas compare: table 5.2's gains and cefas' pidtune on every plant (continuous LTI loops; the nonlinear \
          line in the sampled loop)",
         &[
             "plant",

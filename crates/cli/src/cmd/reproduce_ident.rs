@@ -160,7 +160,7 @@ pub fn sec_prbs(ctx: &Ctx) -> Result<Outcome> {
     let e = rig.run(&sig.u_applied, sig.ts)?;
     let mut s = Section::default();
     s.text.push(format!(
-        "Script B.3's PRBS (cefas-sysid `B3Preset`, seed {}): settling time 0.7 s, Ts = 0.1 s, band [1/S_N, B] = \
+        "Script B.3's PRBS (cefas-sysid B3Preset, seed {}): settling time 0.7 s, Ts = 0.1 s, band [1/S_N, B] = \
          [{:.4}, {:.4}] of the Nyquist frequency (clock {} sample), ±10 V, 100 s ({} samples). As in the script, the \
          actuator receives the sign-flipped copy (u_in_re). Fig. 3.8 of the thesis is the block diagram of this \
          chain: PRBS → voltage limit ±10 V → actuator (script B.1 matrix) → movement limiter 0..6 in.",
