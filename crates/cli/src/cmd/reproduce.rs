@@ -646,7 +646,10 @@ fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
     s.tables.push(tab);
     ctx.progress("PID on the nonlinear line (fig. 4.4)");
     let (figs, tab_line, notes) = rc::line_pid(ctx)?;
-    s.figures.extend(figs);
+    // fig. 4.4 comes first, as in the thesis
+    for (i, f) in figs.into_iter().enumerate() {
+        s.figures.insert(i, f);
+    }
     s.tables.push(tab_line);
     s.notes.extend(notes);
     Ok(Outcome::Done(s))

@@ -199,7 +199,7 @@ pub fn line_pid(ctx: &Ctx) -> Result<(Vec<crate::report::FigureRef>, Table, Vec<
         "mean roll pressure (MPa)",
     );
     p.series = series;
-    p.legend = plot::Legend::LowerRight;
+    p.legend = plot::Legend::UpperRight;
     let cap = "Fig. 4.4: closed-loop step of the nonlinear line (±10 V supply, 0..6 in stroke) with the thesis' \
                gains (scaled from Pa to MPa) and with cefas' tuned PIDF.";
     let fig = ctx.figure("fig4_4_pid_line", &Figure::single(p), cap)?;
@@ -291,7 +291,7 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     let mut s = Section::default();
     s.text.push(format!(
         "DDPG (cefas-rl) with the thesis' networks (actor 3 → FC 3 → tanh → FC 1; critic FC 50 → relu → FC 25 plus \
-         FC 25 on the action, sum, relu, FC 1) on tf21_sys with `cefas train`'s defaults for that plant \
+         FC 25 on the action, sum, relu, FC 1) on tf21_sys with the defaults of cefas train for that plant \
          (docs/validation.md): Ts = {} s, episodes of {} s, reward eq. 4.1, termination outside {}..{} MPa, \
          reference drawn from U({}, {}) MPa at each reset; {} episodes, seed {}. The policy is in rl/policy.json \
          (cefas evaluate --policy {}/rl re-evaluates it).",

@@ -435,7 +435,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
         "Script B.4/B.5 on cefas' data: the PRBS experiment of figs. 3.9/3.10 split into {} estimation and {} \
          validation samples per zone (data_test/data_val at (−1.25,0), data00_test/data00_val at (0,0)); input \
          the stored PRBS u (the actuator got −u, so the models' DC gains are negative, as the thesis' are); \
-         continuous-time transfer functions with the thesis' pole/zero counts by cefas-sysid `tfest` (SRIVC start, \
+         continuous-time transfer functions with the thesis' pole/zero counts by cefas-sysid tfest (SRIVC start, \
          Levenberg-Marquardt on the simulation error, initial state estimated, stability enforced as in B.5). \
          Fit = 100 (1 − ‖y − ŷ‖/‖y − ȳ‖), FPE and MSE on the estimation data (MATLAB definitions).",
         zd.data.0.len(0),
