@@ -658,6 +658,7 @@ fn bad_scenarios_of_the_new_sections_exit_2_naming_the_key() {
         ("[rl]\nepisode = 3\n", "episode"),
         ("[line_pid]\nts = -1.0\n", "line_pid.ts"),
         ("[line_pid]\nstep_percent = 0.0\n", "line_pid.step_percent"),
+        ("[line_pid]\npressure = 1e6\n", "line_pid.pressure"),
     ] {
         let (code, err) = run_with_config(body);
         assert_eq!(code, Some(2), "{body}: {err}");

@@ -645,13 +645,19 @@ fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
     }
     s.tables.push(tab);
     ctx.progress("PID on the nonlinear line (fig. 4.4)");
-    let (figs, tab_line, notes) = rc::line_pid(ctx)?;
-    // fig. 4.4 comes first, as in the thesis
-    for (i, f) in figs.into_iter().enumerate() {
-        s.figures.insert(i, f);
+    match rc::line_pid(ctx) {
+        Ok((figs, tab_line, notes)) => {
+            // fig. 4.4 comes first, as in the thesis
+            for (i, f) in figs.into_iter().enumerate() {
+                s.figures.insert(i, f);
+            }
+            s.tables.push(tab_line);
+            s.notes.extend(notes);
+        }
+        Err(e) => s
+            .notes
+            .push(format!("Fig. 4.4 (PID on the nonlinear line) failed: {e:#}")),
     }
-    s.tables.push(tab_line);
-    s.notes.extend(notes);
     Ok(Outcome::Done(s))
 }
 

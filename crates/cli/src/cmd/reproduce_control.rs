@@ -82,6 +82,11 @@ impl LinePidCfg {
     /// Range checks; errors name the key.
     pub fn validate(&self) -> Result<()> {
         check_pos("line_pid.pressure", self.pressure)?;
+        // the trim pressure must be one the line can hold (its operating envelope)
+        let line = Line::new(&PlantParams::default()).map_err(|e| anyhow::anyhow!("line: {e}"))?;
+        if let Err(e) = trim(&line, self.pressure) {
+            return Err(range_err("line_pid.pressure", e));
+        }
         check_pos("line_pid.ts", self.ts)?;
         check_pos("line_pid.t_final", self.t_final)?;
         if self.ts > self.t_final / 10.0 {
