@@ -556,8 +556,9 @@ pub fn pid_controller(g: &Tf, env: &EnvParams) -> Result<(cefas_control::Discret
     ))
 }
 
-/// Weights of the comparison's tracking LQG (Bryson's rule): output 1/(10 MPa)², integral 1/(10 MPa·s)²·`qi`,
-/// input 1/u_max²; Kalman filter with input noise 1 V² and measurement noise 0.01 MPa².
+/// Weights `(q_y, q_i, q_n, r_n)` of the comparison's tracking LQG: output 1/(10 MPa)² (Bryson's rule), integral
+/// of the error 1e-4 /(MPa·s)², input 1/u_max² (set from the plant's range); Kalman filter with input noise 1 V²
+/// and measurement noise 0.01 MPa².
 pub const LQG_WEIGHTS: (f64, f64, f64, f64) = (0.01, 1e-4, 1.0, 0.01);
 
 /// Discrete tracking LQG (integral action, cefas-control `lqg_tracking`) on the zoh model at the env's Ts.
