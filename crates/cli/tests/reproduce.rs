@@ -524,6 +524,17 @@ fn table_3_4_holds_the_library_estimate_of_tf051() {
     let v00 = compare_tf(&m.model, m.delay, &val00, InitialCondition::Estimate, np).unwrap();
     assert!(close(num(r, "fit data_val (%) cefas"), v.metrics.fit, 1e-6));
     assert!(close(num(r, "fit data00_val (%) cefas"), v00.metrics.fit, 1e-6));
+    // the transfer functions side by side, with the DC gains
+    let tfs = read_csv(&run.dir.path().join("tables/identified_tfs.csv"));
+    assert_eq!(tfs.len(), 4);
+    let r = tfs.iter().find(|r| r["model"] == "tf051").unwrap();
+    let dc = |n: &[f64], d: &[f64]| n[n.len() - 1] / d[d.len() - 1];
+    assert!(close(
+        num(r, "DC gain cefas (Pa/V)"),
+        dc(m.model.num(), m.model.den()),
+        1e-6
+    ));
+    assert!(close(num(r, "DC gain thesis (Pa/V)"), -1187.0 / 7.5e-6, 1e-12));
     // every model of script B.5 is in the sweep table
     let sweep = read_csv(&run.dir.path().join("tables/identification.csv"));
     assert_eq!(sweep.len(), 10, "{sweep:?}");

@@ -413,9 +413,11 @@ fn tf_str(tf: &Tf) -> String {
             .map(|(i, v)| {
                 let p = n - 1 - i;
                 let v = crate::report::fmt_num(*v);
-                match p {
-                    0 => v,
-                    1 => format!("{v} s"),
+                match (p, v.as_str()) {
+                    (0, _) => v,
+                    (1, "1") => "s".into(),
+                    (_, "1") => format!("s^{p}"),
+                    (1, _) => format!("{v} s"),
                     _ => format!("{v} s^{p}"),
                 }
             })
@@ -434,7 +436,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
     s.text.push(format!(
         "Script B.4/B.5 on cefas' data: the PRBS experiment of figs. 3.9/3.10 split into {} estimation and {} \
          validation samples per zone (data_test/data_val at (−1.25,0), data00_test/data00_val at (0,0)); input \
-         the stored PRBS u (the actuator got −u, so the models' DC gains are negative, as the thesis' are); \
+         the stored PRBS u (the actuator got −u, as in script B.3); \
          continuous-time transfer functions with the thesis' pole/zero counts by cefas-sysid tfest (SRIVC start, \
          Levenberg-Marquardt on the simulation error, initial state estimated, stability enforced as in B.5). \
          Fit = 100 (1 − ‖y − ŷ‖/‖y − ȳ‖), FPE and MSE on the estimation data (MATLAB definitions).",
@@ -597,9 +599,34 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
             "fit data_val (%) cefas",
             "fit data00_val (%) thesis",
             "fit data00_val (%) cefas",
-            "transfer function cefas",
         ],
     );
+    let mut tfs = Table::new(
+        "identified_tfs",
+        "The identified transfer functions (voltage → pressure in Pa): as printed in the thesis and as cefas \
+         estimates them",
+        &[
+            "model",
+            "thesis table",
+            "transfer function thesis",
+            "transfer function cefas",
+            "DC gain thesis (Pa/V)",
+            "DC gain cefas (Pa/V)",
+        ],
+    );
+    let printed = super::reproduce::thesis_models()?;
+    let mut tf_row = |name: &str, table: &str, tf: &Tf| {
+        let p = printed.iter().find(|m| m.name == name);
+        let dc = |t: &Tf| t.num().last().copied().unwrap_or(f64::NAN) / t.den().last().copied().unwrap_or(f64::NAN);
+        tfs.row(vec![
+            name.into(),
+            table.into(),
+            p.map(|m| tf_str(&m.tf)).unwrap_or_default().into(),
+            tf_str(tf).into(),
+            Cell::Num(p.map(|m| dc(&m.tf)).unwrap_or(f64::NAN)),
+            Cell::Num(dc(tf)),
+        ]);
+    };
     for (name, fit_t, fpe_t, mse_t) in TABLE_3_4 {
         let Some(m) = models.iter().find(|m| m.name == name) else {
             continue;
@@ -619,15 +646,19 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
             Cell::Num(fv.metrics.fit),
             Cell::Num(45.0),
             Cell::Num(fv00.metrics.fit),
-            tf_str(&m.est.model).into(),
         ]);
+        tf_row(name, "3.4", &m.est.model);
     }
     s.tables.push(t34);
 
     // table 5.1 and fig. 5.1: the full line, voltage -> mean pressure
     ctx.progress("identification: table 5.1 (voltage → pressure)");
-    let (t51, fig51, notes51) = table_5_1(ctx, &opts)?;
+    let (t51, fig51, notes51, tf51) = table_5_1(ctx, &opts)?;
+    for (name, tf) in &tf51 {
+        tf_row(name, "5.1", tf);
+    }
     s.tables.push(t51);
+    s.tables.push(tfs);
     s.figures.push(fig51);
     s.notes.extend(notes51);
     if !biproper.is_empty() {
@@ -680,7 +711,10 @@ pub fn line_sets(ctx: &Ctx) -> Result<[IdData; 3]> {
     Ok([mk(&sig.u_applied)?, mk(&periodic)?, mk(&nonperiodic)?])
 }
 
-fn table_5_1(ctx: &Ctx, opts: &TfestOptions) -> Result<(Table, crate::report::FigureRef, Vec<String>)> {
+fn table_5_1(
+    ctx: &Ctx,
+    opts: &TfestOptions,
+) -> Result<(Table, crate::report::FigureRef, Vec<String>, Vec<(&'static str, Tf)>)> {
     let [est, per, nonper] = line_sets(ctx)?;
     let mut tab = Table::new(
         "table5_1",
@@ -697,7 +731,6 @@ fn table_5_1(ctx: &Ctx, opts: &TfestOptions) -> Result<(Table, crate::report::Fi
             "fit estimation (%) cefas",
             "MSE cefas",
             "FPE cefas",
-            "transfer function cefas",
         ],
     );
     let mut fitted = Vec::new();
@@ -724,7 +757,6 @@ fn table_5_1(ctx: &Ctx, opts: &TfestOptions) -> Result<(Table, crate::report::Fi
             Cell::Num(e.metrics.fit),
             Cell::Num(e.metrics.mse),
             Cell::Num(e.metrics.fpe),
-            tf_str(&e.model).into(),
         ]);
         fitted.push((name, e, cp, cn));
     }
@@ -761,5 +793,6 @@ fn table_5_1(ctx: &Ctx, opts: &TfestOptions) -> Result<(Table, crate::report::Fi
          map, so low orders fit as well."
             .into(),
     );
-    Ok((tab, fref, notes))
+    let tfs = fitted.iter().map(|(n, e, _, _)| (*n, e.model.clone())).collect();
+    Ok((tab, fref, notes, tfs))
 }
