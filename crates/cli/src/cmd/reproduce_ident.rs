@@ -773,6 +773,7 @@ fn table_5_1(
             p.series
                 .push(Series::new(fit_label(name, c.metrics.fit), t.clone(), mpa(&c.yhat[0])).color(i));
         }
+        p.legend = plot::Legend::LowerRight;
         p
     };
     let fig = Figure::stacked(
