@@ -23,17 +23,26 @@ pub(crate) fn hessenberg_eigenvalues(h: &[f64], n: usize) -> Option<Vec<C64>> {
     if n > MAX_ORDER {
         return None;
     }
-    // 1-based working copy, as in the published algorithm, in a fixed 32 x 32 array: the masked index is
-    // provably in bounds, so the inner loops carry no bounds checks.
-    let mut a = [0.0f64; 1024];
-    let idx = |i: usize, j: usize| ((i << 5) | j) & 1023;
+    // Working storage sized for the order (zeroing the larger array costs more than small solves take).
+    if n < 16 {
+        hqr::<16, 256>(h, n)
+    } else {
+        hqr::<32, 1024>(h, n)
+    }
+}
+
+/// The iteration in a fixed `LD x LD` array (`SZ = LD^2`, a power of two), 1-based as in the published
+/// algorithm: the masked index is provably in bounds, so the inner loops carry no bounds checks.
+fn hqr<const LD: usize, const SZ: usize>(h: &[f64], n: usize) -> Option<Vec<C64>> {
+    let mut a = [0.0f64; SZ];
+    let idx = |i: usize, j: usize| (i * LD + j) & (SZ - 1);
     for i in 0..n {
         for j in i.saturating_sub(1)..n {
             a[idx(i + 1, j + 1)] = h[i * n + j];
         }
     }
-    let mut wr = [0.0f64; 32];
-    let mut wi = [0.0f64; 32];
+    let mut wr = [0.0f64; LD];
+    let mut wi = [0.0f64; LD];
     let mut anorm = 0.0;
     for i in 1..=n {
         for j in (i.max(2) - 1)..=n {
@@ -64,8 +73,8 @@ pub(crate) fn hessenberg_eigenvalues(h: &[f64], n: usize) -> Option<Vec<C64>> {
             let mut x = a[idx(nn, nn)];
             if l == nn {
                 // One root found.
-                wr[nn & 31] = x + t;
-                wi[nn & 31] = 0.0;
+                wr[nn % LD] = x + t;
+                wi[nn % LD] = 0.0;
                 nn -= 1;
                 break;
             }
@@ -79,18 +88,18 @@ pub(crate) fn hessenberg_eigenvalues(h: &[f64], n: usize) -> Option<Vec<C64>> {
                 x += t;
                 if q >= 0.0 {
                     z = p + z.copysign(p);
-                    wr[(nn - 1) & 31] = x + z;
-                    wr[nn & 31] = x + z;
+                    wr[(nn - 1) % LD] = x + z;
+                    wr[nn % LD] = x + z;
                     if z != 0.0 {
-                        wr[nn & 31] = x - w / z;
+                        wr[nn % LD] = x - w / z;
                     }
-                    wi[(nn - 1) & 31] = 0.0;
-                    wi[nn & 31] = 0.0;
+                    wi[(nn - 1) % LD] = 0.0;
+                    wi[nn % LD] = 0.0;
                 } else {
-                    wr[(nn - 1) & 31] = x + p;
-                    wr[nn & 31] = x + p;
-                    wi[(nn - 1) & 31] = -z;
-                    wi[nn & 31] = z;
+                    wr[(nn - 1) % LD] = x + p;
+                    wr[nn % LD] = x + p;
+                    wi[(nn - 1) % LD] = -z;
+                    wi[nn % LD] = z;
                 }
                 nn -= 2;
                 break;
@@ -193,7 +202,7 @@ pub(crate) fn hessenberg_eigenvalues(h: &[f64], n: usize) -> Option<Vec<C64>> {
             }
         }
     }
-    let out: Vec<C64> = (1..=n).map(|i| C64::new(wr[i & 31], wi[i & 31])).collect();
+    let out: Vec<C64> = (1..=n).map(|i| C64::new(wr[i % LD], wi[i % LD])).collect();
     if out.iter().all(|z| z.re.is_finite() && z.im.is_finite()) {
         Some(out)
     } else {

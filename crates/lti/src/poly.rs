@@ -204,10 +204,11 @@ pub(crate) fn roots_selected(p: &[f64], select: &dyn Fn(C64, f64) -> bool) -> Re
         Some((core, mut out, r)) => {
             let dp = deriv(&core);
             let big = r.iter().fold(0.0f64, |m, z| m.max(z.norm_sqr())).sqrt();
-            out.extend(
-                r.into_iter()
-                    .map(|z| if select(z, big) { polish(&core, &dp, z) } else { z }),
-            );
+            out.extend(r.into_iter().map(|z| match (select(z, big), z.im == 0.0) {
+                (false, _) => z,
+                (true, true) => C64::new(polish_real(&core, z.re), 0.0),
+                (true, false) => polish(&core, &dp, z),
+            }));
             out
         }
         None => vec![],
@@ -250,6 +251,34 @@ fn companion_roots(p: &[f64]) -> Result<Option<(Vec<f64>, Vec<C64>, Vec<C64>)>> 
         None => linalg::eigenvalues(&Mat::from_fn(n, n, |i, j| comp[i * n + j]))?,
     };
     Ok(Some((core, out, r)))
+}
+
+/// [`polish`] for a real root, in real arithmetic (value and derivative in one Horner pass).
+fn polish_real(p: &[f64], mut x: f64) -> f64 {
+    let eval2 = |x: f64| {
+        let (mut v, mut d) = (0.0, 0.0);
+        for &c in p {
+            d = d * x + v;
+            v = v * x + c;
+        }
+        (v, d)
+    };
+    let (mut v, mut d) = eval2(x);
+    for _ in 0..8 {
+        if d == 0.0 || v == 0.0 || !v.is_finite() {
+            break;
+        }
+        let cand = x - v / d;
+        let (vc, dc) = eval2(cand);
+        if vc.is_finite() && vc.abs() < v.abs() {
+            x = cand;
+            v = vc;
+            d = dc;
+        } else {
+            break;
+        }
+    }
+    x
 }
 
 /// Newton polishing: up to 8 steps, each accepted only when it lowers `|p(z)|`.

@@ -253,6 +253,12 @@ fn carex_4_4_large() {
         e.get("X_scipy_residual"),
         t.elapsed().as_secs_f64()
     );
-    // scipy's demand for carex #20 is None (known failure); require a sane solution: stable closed loop
+    // scipy's demand for carex #20 is None (a known failure: its relative residual is 1.5e-2); require a
+    // stable closed loop and a relative residual far below scipy's (measured 1.2e-9).
     assert!(sol.closed_loop_poles.iter().all(|p| p.re < 0.0));
+    assert!(
+        rel1(&res, &sol.x) < 1e-7,
+        "relative residual {:.3e}",
+        rel1(&res, &sol.x)
+    );
 }

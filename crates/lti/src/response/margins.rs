@@ -365,6 +365,27 @@ fn aderiv(p: &[f64]) -> Vec<f64> {
     p.iter().enumerate().skip(1).map(|(k, &c)| k as f64 * c).collect()
 }
 
+/// `|z|` by the square root of `re^2 + im^2` (faster than `hypot`), falling back to `hypot` where the
+/// squares overflow or underflow.
+fn abs_fast(z: C64) -> f64 {
+    let s = z.re * z.re + z.im * z.im;
+    if s.is_finite() && s > 1e-290 {
+        s.sqrt()
+    } else {
+        z.norm()
+    }
+}
+
+/// `ln |z|` without `hypot` (see [`abs_fast`]).
+fn ln_abs(z: C64) -> f64 {
+    let s = z.re * z.re + z.im * z.im;
+    if s.is_finite() && s > 1e-290 {
+        0.5 * s.ln()
+    } else {
+        z.norm().ln()
+    }
+}
+
 /// Positive frequencies `w = sqrt(x)` from the (nearly) real positive roots `x` of an ascending polynomial.
 /// `None` when the polynomial vanishes identically (every frequency would be a root) or its roots fail.
 fn positive_sqrt_roots(p_asc: &[f64]) -> Option<Vec<f64>> {
@@ -455,7 +476,7 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
         out.gain_margins.push(1.0 / l0.norm());
     }
     for w0 in wg {
-        let Some(wc) = refine_root(&mut |x| (lp.eval)(x).norm().ln(), w0) else {
+        let Some(wc) = refine_root(&mut |x| ln_abs((lp.eval)(x)), w0) else {
             continue;
         };
         let z = (lp.eval)(wc);
@@ -466,7 +487,7 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
         }
     }
     let sinarg = |z: C64| {
-        let r = z.norm();
+        let r = abs_fast(z);
         if r == 0.0 || !r.is_finite() {
             f64::NAN
         } else {
@@ -484,7 +505,7 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
         }
     }
     let one = C64::new(1.0, 0.0);
-    let dist = |x: f64| ((lp.eval)(x) + one).norm();
+    let dist = |x: f64| abs_fast((lp.eval)(x) + one);
     // The polished root is the stationary point (|1 + L| is flat there, so its error enters the margin
     // squared); it is a minimum when |1 + L| rises on both sides, by more than rounding (1e-12 relative)
     // within 0.6 % in frequency. Where it does not, a parabolic search in that bracket decides.
@@ -494,6 +515,10 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
         let (da, db) = (dist(a), dist(b));
         let mut x = w0;
         let mut v = dist(w0);
+        if da < v && db < v {
+            // A maximum.
+            continue;
+        }
         if !(da.min(db) - v > 1e-12 * v) {
             let (xg, vg) = golden_max(&mut |x| -dist(x), a, b);
             x = xg;
