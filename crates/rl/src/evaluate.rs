@@ -239,7 +239,8 @@ pub fn references<R: Rng + ?Sized>(params: &EnvParams, n: usize, rng: &mut R) ->
         .collect()
 }
 
-/// Summary over several rollouts.
+/// Summary over several rollouts. In JSON, non-finite figures are the strings `"inf"`, `"-inf"` and `"nan"` (so
+/// a checkpoint holding a summary round-trips exactly).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Rollouts.
@@ -247,14 +248,19 @@ pub struct Summary {
     /// Rollouts that terminated.
     pub terminations: usize,
     /// Mean steady-state error in % of the reference (over all rollouts; infinite if any terminated).
+    #[serde(with = "nonfinite")]
     pub mean_steady_state_error_pct: f64,
     /// Largest steady-state error in %.
+    #[serde(with = "nonfinite")]
     pub max_steady_state_error_pct: f64,
     /// Mean IAE.
+    #[serde(with = "nonfinite")]
     pub mean_iae: f64,
     /// Mean overshoot (%).
+    #[serde(with = "nonfinite")]
     pub mean_overshoot_pct: f64,
     /// Mean settling time over the settled rollouts (s), NaN if none settled.
+    #[serde(with = "nonfinite")]
     pub mean_settling_time: f64,
     /// Rollouts that settled.
     pub settled: usize,
@@ -277,5 +283,122 @@ pub fn summarize(ms: &[Metrics]) -> Summary {
             settled.iter().sum::<f64>() / settled.len() as f64
         },
         settled: settled.len(),
+    }
+}
+
+impl Summary {
+    /// Whether this evaluation is better than `other` for keeping a best policy: fewer terminations first, then a
+    /// lower mean steady-state error, then a lower mean IAE (NaN counts as worst; ties keep `other`).
+    pub fn is_better_than(&self, other: &Summary) -> bool {
+        use std::cmp::Ordering;
+        let key = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
+        match self.terminations.cmp(&other.terminations) {
+            Ordering::Less => return true,
+            Ordering::Greater => return false,
+            Ordering::Equal => {}
+        }
+        let (a, b) = (
+            key(self.mean_steady_state_error_pct),
+            key(other.mean_steady_state_error_pct),
+        );
+        if a != b {
+            return a < b;
+        }
+        key(self.mean_iae) < key(other.mean_iae)
+    }
+    /// The acceptance criterion of the issue: no termination and a mean steady-state error under `pct` %.
+    pub fn meets(&self, pct: f64) -> bool {
+        self.terminations == 0 && self.mean_steady_state_error_pct < pct
+    }
+}
+
+/// Scores a policy on a fixed evaluation set: the evaluation callback of training (see
+/// [`TrainParams::eval_every`](crate::train::TrainParams::eval_every)). Implementations must be deterministic
+/// and must not touch the training's random generator.
+pub trait PolicyEvaluator {
+    /// Summary of deterministic rollouts of `policy`.
+    fn evaluate(&mut self, policy: &Policy) -> Result<Summary>;
+}
+
+/// Deterministic rollouts on the thesis environment at references drawn once from `ChaCha8Rng::seed_from_u64(seed)`
+/// (the set `cefas train` reports in `summary.json` and `cefas evaluate` uses, for seed 2024 and 20 references).
+#[derive(Debug, Clone)]
+pub struct ThesisEvaluator<P: Plant> {
+    env: ThesisEnv<P>,
+    references: Vec<f64>,
+}
+
+impl<P: Plant> ThesisEvaluator<P> {
+    /// `n` references drawn from `params`' reference range with `seed`, rollouts on `plant` under `params`.
+    pub fn new(plant: P, params: EnvParams, n: usize, seed: u64) -> Result<Self> {
+        use rand::SeedableRng;
+        if n == 0 {
+            return Err(RlError::invalid("evaluation references", n, "must be at least 1"));
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let references = references(&params, n, &mut rng);
+        Ok(ThesisEvaluator {
+            env: ThesisEnv::new(plant, params)?,
+            references,
+        })
+    }
+    /// The evaluation references (MPa).
+    pub fn references(&self) -> &[f64] {
+        &self.references
+    }
+    /// Metrics of one rollout per reference.
+    pub fn metrics(&mut self, policy: &Policy) -> Result<Vec<Metrics>> {
+        let mut ms = Vec::with_capacity(self.references.len());
+        for &r in &self.references {
+            ms.push(metrics(&rollout(&mut self.env, policy, r)?));
+        }
+        Ok(ms)
+    }
+}
+
+impl<P: Plant> PolicyEvaluator for ThesisEvaluator<P> {
+    fn evaluate(&mut self, policy: &Policy) -> Result<Summary> {
+        Ok(summarize(&self.metrics(policy)?))
+    }
+}
+
+/// Serde for `f64` that keeps non-finite values: finite numbers as JSON numbers, the others as `"inf"`, `"-inf"`,
+/// `"nan"`; `null` reads as NaN.
+mod nonfinite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("nan")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Num(f64),
+        Str(String),
+        Null(()),
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+        match Option::<Repr>::deserialize(d)? {
+            Some(Repr::Num(v)) => Ok(v),
+            Some(Repr::Str(s)) => match s.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                _ => Err(serde::de::Error::custom(format!(
+                    "expected a number, \"inf\", \"-inf\" or \"nan\", got {s:?}"
+                ))),
+            },
+            Some(Repr::Null(())) | None => Ok(f64::NAN),
+        }
     }
 }

@@ -7,7 +7,8 @@
 //! - [`adam`], [`replay`], [`noise`]: Adam with gradient clipping, the replay buffer, Ornstein-Uhlenbeck noise;
 //! - [`ddpg`] and [`td3`]: the agent and its parameter struct, TD3 as an option;
 //! - [`train`]: episodes, stop criteria, logs, checkpoints and bit-identical resumption;
-//! - [`evaluate`]: deterministic rollouts and their metrics.
+//! - [`evaluate`]: deterministic rollouts and their metrics, the evaluation callback's evaluator;
+//! - [`presets`]: the plant-specific defaults of `cefas train`.
 //!
 //! It depends only on `cefas-lti`: plants come in through the `Plant` trait (the binary wires the plant catalog).
 
@@ -18,6 +19,7 @@ pub mod error;
 pub mod evaluate;
 pub mod mlp;
 pub mod noise;
+pub mod presets;
 pub mod replay;
 pub mod td3;
 pub mod train;
@@ -25,5 +27,5 @@ pub mod train;
 pub use ddpg::{Agent, Algorithm, DdpgParams};
 pub use env::{Env, EnvParams, RewardParams, StepResult, ThesisEnv};
 pub use error::{Result, RlError};
-pub use evaluate::{Metrics, Policy, PolicyRuntime};
+pub use evaluate::{Metrics, Policy, PolicyEvaluator, PolicyRuntime, Summary, ThesisEvaluator};
 pub use train::{RunOptions, StopReason, TrainParams, Trainer};

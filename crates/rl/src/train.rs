@@ -15,7 +15,17 @@
 //! moment (Ctrl-C included) leaves the last complete checkpoint; [`Trainer::resume`] continues from it and
 //! reaches the same networks as an uninterrupted run.
 //!
-//! Files written in the output directory: `checkpoint.bin`, `log.csv` (one row per episode), `policy.json`.
+//! **Evaluation callback** (like Stable-Baselines3's `EvalCallback`): with `eval_every = K > 0` and an evaluator
+//! set ([`Trainer::set_evaluator`]), the deterministic policy is scored every `K` episodes and after the last one
+//! on a fixed evaluation set (for the thesis environment, [`ThesisEvaluator`](crate::evaluate::ThesisEvaluator):
+//! `eval_references` references drawn with `eval_seed`). The best policy so far — fewest terminations, then lowest
+//! mean steady-state error, then lowest mean IAE ([`Summary::is_better_than`]) — is kept, written as `policy.json`
+//! and stored in the checkpoint, so a resumed run keeps it. Evaluation draws nothing from the training generator:
+//! the networks are the same with and without it.
+//!
+//! Files written in the output directory: `checkpoint.bin`, `log.csv` (one row per episode), `policy.json` (the
+//! best evaluated policy when evaluation is on, else the current actor), and with evaluation `eval.csv` (one row
+//! per evaluation) and `policy_final.json` (the current actor).
 
 use std::fs::File;
 use std::io::{Read, Write};
@@ -29,7 +39,7 @@ use crate::adam::Adam;
 use crate::ddpg::{Agent, DdpgParams};
 use crate::env::Env;
 use crate::error::{Result, RlError};
-use crate::evaluate::Policy;
+use crate::evaluate::{Policy, PolicyEvaluator, Summary};
 use crate::noise::OuNoise;
 use crate::replay::ReplayBuffer;
 
@@ -45,6 +55,13 @@ pub struct TrainParams {
     pub stop_average_reward: Option<f64>,
     /// Episodes between checkpoints (when an output directory is given).
     pub checkpoint_every: usize,
+    /// Episodes between evaluations of the deterministic policy (0: no evaluation; needs an evaluator, see
+    /// [`Trainer::set_evaluator`]); the last episode is evaluated too.
+    pub eval_every: usize,
+    /// References of the evaluation set (20, the acceptance check).
+    pub eval_references: usize,
+    /// Seed of the evaluation references (2024, the set of `cefas evaluate`).
+    pub eval_seed: u64,
 }
 
 impl Default for TrainParams {
@@ -54,6 +71,9 @@ impl Default for TrainParams {
             window: 20,
             stop_average_reward: Some(8000.0),
             checkpoint_every: 10,
+            eval_every: 0,
+            eval_references: 20,
+            eval_seed: 2024,
         }
     }
 }
@@ -69,6 +89,13 @@ impl TrainParams {
         }
         if self.checkpoint_every == 0 {
             return Err(RlError::invalid("TrainParams.checkpoint_every", 0, "must be positive"));
+        }
+        if self.eval_every > 0 && self.eval_references == 0 {
+            return Err(RlError::invalid(
+                "TrainParams.eval_references",
+                0,
+                "must be at least 1 when eval_every > 0",
+            ));
         }
         if let Some(v) = self.stop_average_reward {
             if !v.is_finite() {
@@ -101,6 +128,39 @@ pub struct EpisodeRecord {
 
 fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// One evaluation of the deterministic policy during training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalRecord {
+    /// Episodes trained when it was evaluated.
+    pub episode: usize,
+    /// Environment steps trained.
+    pub total_steps: u64,
+    /// Its figures on the evaluation set.
+    pub summary: Summary,
+    /// It became the best policy so far.
+    pub best: bool,
+}
+
+/// The best evaluated policy so far.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BestPolicy {
+    /// Episodes trained when it was evaluated.
+    pub episode: usize,
+    /// Its figures on the evaluation set.
+    pub summary: Summary,
+    /// The actor.
+    pub policy: Policy,
+}
+
+/// The evaluator of a trainer (boxed, so any environment's evaluator fits).
+pub struct EvaluatorBox(pub Box<dyn PolicyEvaluator>);
+
+impl std::fmt::Debug for EvaluatorBox {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("EvaluatorBox")
+    }
 }
 
 /// Why training stopped.
@@ -141,6 +201,11 @@ pub struct Trainer<E: Env> {
     pub log: Vec<EpisodeRecord>,
     /// Environment steps so far.
     pub total_steps: u64,
+    /// Evaluations so far (see [`TrainParams::eval_every`]).
+    pub evaluations: Vec<EvalRecord>,
+    /// The best evaluated policy so far.
+    pub best: Option<BestPolicy>,
+    evaluator: Option<EvaluatorBox>,
     obs: Vec<f64>,
     obs2: Vec<f64>,
     act: Vec<f64>,
@@ -165,6 +230,10 @@ struct Header {
     buffer_capacity: usize,
     buffer_head: usize,
     log: Vec<EpisodeRecord>,
+    #[serde(default)]
+    evaluations: Vec<EvalRecord>,
+    #[serde(default)]
+    best: Option<BestPolicy>,
     arrays: Vec<String>,
 }
 
@@ -186,10 +255,62 @@ impl<E: Env> Trainer<E> {
             params,
             log: Vec::new(),
             total_steps: 0,
+            evaluations: Vec::new(),
+            best: None,
+            evaluator: None,
             obs: vec![0.0; no],
             obs2: vec![0.0; no],
             act: vec![0.0; na],
         }
+    }
+
+    /// Sets the evaluation callback's evaluator (used when `eval_every > 0`). Set it again after
+    /// [`Trainer::resume`]; the best policy and the evaluations so far come from the checkpoint.
+    pub fn set_evaluator(&mut self, evaluator: Box<dyn PolicyEvaluator>) {
+        self.evaluator = Some(EvaluatorBox(evaluator));
+    }
+
+    /// Evaluates the current deterministic policy now (`None` without an evaluator), records it and keeps it if it
+    /// is the best so far.
+    pub fn evaluate_now(&mut self) -> Result<Option<EvalRecord>> {
+        let Some(ev) = self.evaluator.as_mut() else {
+            return Ok(None);
+        };
+        let policy = Policy::from_agent(&self.agent);
+        let summary = ev.0.evaluate(&policy)?;
+        let episode = self.log.len();
+        let best = self.best.as_ref().is_none_or(|b| summary.is_better_than(&b.summary));
+        if best {
+            self.best = Some(BestPolicy {
+                episode,
+                summary,
+                policy,
+            });
+        }
+        let rec = EvalRecord {
+            episode,
+            total_steps: self.total_steps,
+            summary,
+            best,
+        };
+        self.evaluations.push(rec.clone());
+        Ok(Some(rec))
+    }
+
+    fn evaluate_and_write(&mut self, out_dir: Option<&Path>) -> Result<()> {
+        if let Some(rec) = self.evaluate_now()? {
+            if let Some(dir) = out_dir {
+                append_eval(&dir.join("eval.csv"), &rec)?;
+                if rec.best {
+                    self.write_policy(&dir.join("policy.json"))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn evaluating(&self) -> bool {
+        self.params.eval_every > 0 && self.evaluator.is_some()
     }
 
     /// Runs one exploring, learning episode and logs it.
@@ -259,6 +380,9 @@ impl<E: Env> Trainer<E> {
         if let Some(dir) = &opts.out_dir {
             std::fs::create_dir_all(dir).map_err(|e| RlError::io(dir, e))?;
             write_log(&dir.join("log.csv"), &self.log)?;
+            if self.evaluating() {
+                write_evals(&dir.join("eval.csv"), &self.evaluations)?;
+            }
         }
         let bar = if opts.progress {
             let b = indicatif::ProgressBar::new(self.params.max_episodes as u64);
@@ -291,6 +415,11 @@ impl<E: Env> Trainer<E> {
             ));
             if let Some(dir) = &opts.out_dir {
                 append_log(&dir.join("log.csv"), &rec)?;
+            }
+            if self.evaluating() && rec.episode % self.params.eval_every == 0 {
+                self.evaluate_and_write(opts.out_dir.as_deref())?;
+            }
+            if let Some(dir) = &opts.out_dir {
                 if rec.episode % self.params.checkpoint_every == 0 {
                     self.save_checkpoint(&dir.join("checkpoint.bin"))?;
                     self.write_policy(&dir.join("policy.json"))?;
@@ -299,26 +428,47 @@ impl<E: Env> Trainer<E> {
         };
         bar.finish_and_clear();
         // A spent budget stands for a killed run: what survives is the last periodic checkpoint.
-        if let (Some(dir), false) = (&opts.out_dir, reason == StopReason::Budget) {
-            self.save_checkpoint(&dir.join("checkpoint.bin"))?;
-            self.write_policy(&dir.join("policy.json"))?;
-            write_log(&dir.join("log.csv"), &self.log)?;
+        if reason != StopReason::Budget {
+            if self.evaluating() && self.evaluations.last().is_none_or(|e| e.episode != self.log.len()) {
+                self.evaluate_and_write(opts.out_dir.as_deref())?;
+            }
+            if let Some(dir) = &opts.out_dir {
+                self.save_checkpoint(&dir.join("checkpoint.bin"))?;
+                self.write_policy(&dir.join("policy.json"))?;
+                write_log(&dir.join("log.csv"), &self.log)?;
+            }
         }
         Ok(reason)
     }
 
-    /// The trained actor as a stand-alone policy.
+    /// The current actor as a stand-alone policy.
     pub fn policy(&self) -> Policy {
         Policy::from_agent(&self.agent)
     }
 
-    /// Writes `policy.json` atomically.
+    /// The policy a run delivers: the best evaluated one when there is one, else the current actor.
+    pub fn selected_policy(&self) -> Policy {
+        match &self.best {
+            Some(b) => b.policy.clone(),
+            None => self.policy(),
+        }
+    }
+
+    /// Writes the selected policy ([`Trainer::selected_policy`]) to `path` atomically; with evaluation on, also
+    /// the current actor as `policy_final.json` beside it.
     pub fn write_policy(&self, path: &Path) -> Result<()> {
-        let s = serde_json::to_vec_pretty(&self.policy()).map_err(|e| RlError::Checkpoint {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        write_atomic(path, &s)
+        let write = |p: &Path, pol: &Policy| {
+            let s = serde_json::to_vec_pretty(pol).map_err(|e| RlError::Checkpoint {
+                path: p.display().to_string(),
+                reason: e.to_string(),
+            })?;
+            write_atomic(p, &s)
+        };
+        write(path, &self.selected_policy())?;
+        if self.evaluating() {
+            write(&path.with_file_name("policy_final.json"), &self.policy())?;
+        }
+        Ok(())
     }
 
     /// Writes a checkpoint atomically (temporary file, then rename).
@@ -364,6 +514,8 @@ impl<E: Env> Trainer<E> {
             buffer_capacity: a.buffer.capacity(),
             buffer_head: a.buffer.head(),
             log: self.log.clone(),
+            evaluations: self.evaluations.clone(),
+            best: self.best.clone(),
             arrays: names,
         };
         let hj = serde_json::to_vec(&header).map_err(|e| RlError::Checkpoint {
@@ -505,6 +657,8 @@ impl<E: Env> Trainer<E> {
         let mut t = Self::assemble(env, agent, rng, params);
         t.log = header.log;
         t.total_steps = header.total_steps;
+        t.evaluations = header.evaluations;
+        t.best = header.best;
         Ok(t)
     }
 }
@@ -544,4 +698,39 @@ fn append_log(path: &Path, r: &EpisodeRecord) -> Result<()> {
         .open(path)
         .map_err(|e| RlError::io(path, e))?;
     f.write_all(log_row(r).as_bytes()).map_err(|e| RlError::io(path, e))
+}
+
+const EVAL_HEADER: &str = "episode,total_steps,terminations,mean_steady_state_error_pct,max_steady_state_error_pct,\
+mean_iae,mean_overshoot_pct,best\n";
+
+fn eval_row(r: &EvalRecord) -> String {
+    let s = &r.summary;
+    format!(
+        "{},{},{},{},{},{},{},{}\n",
+        r.episode,
+        r.total_steps,
+        s.terminations,
+        s.mean_steady_state_error_pct,
+        s.max_steady_state_error_pct,
+        s.mean_iae,
+        s.mean_overshoot_pct,
+        r.best as u8
+    )
+}
+
+fn write_evals(path: &Path, evals: &[EvalRecord]) -> Result<()> {
+    let mut s = String::from(EVAL_HEADER);
+    for r in evals {
+        s.push_str(&eval_row(r));
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+fn append_eval(path: &Path, r: &EvalRecord) -> Result<()> {
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(path)
+        .map_err(|e| RlError::io(path, e))?;
+    f.write_all(eval_row(r).as_bytes()).map_err(|e| RlError::io(path, e))
 }

@@ -166,6 +166,7 @@ fn short_seeded_training_improves_tracking() {
         window: 5,
         stop_average_reward: None,
         checkpoint_every: 100,
+        ..TrainParams::default()
     };
     let mut t = Trainer::new(env, DdpgParams::default(), tp, 3).unwrap();
     let before = tracking_error(&mut eval_env, &t);

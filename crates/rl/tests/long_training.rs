@@ -1,107 +1,81 @@
-//! The acceptance runs (not unit tests: minutes each, run with `--ignored`): train on tf21_sys and tf71 with the
-//! defaults `cefas train` uses, then the trained policy tracks 20 random references without termination with a
-//! mean steady-state error under 2 % of the reference. `cefas train --plant tf21_sys|tf71` is the documented way
-//! to run them (docs/parts/validation-rl.md); these tests mirror those defaults.
+//! The acceptance runs (not unit tests: a minute or more each, run with `--ignored`): train with the defaults of
+//! `cefas train --plant tf21_sys|line` ([`cefas_rl::presets`]) and seed 1, evaluating the deterministic policy
+//! every `train.eval_every` episodes on the 20 references of seed 2024 and keeping the best (the evaluation
+//! callback); the kept policy tracks the 20 references without termination with a mean steady-state error under
+//! 2 % of the reference. `cefas train --plant tf21_sys|line --seed 1` runs the same training bit for bit
+//! (docs/validation.md, "Reinforcement learning"). `CEFAS_RL_EPISODES` and `CEFAS_RL_SEED` override the preset's
+//! episodes and the seed; tf71 is here for the record (it does not meet the criterion).
 
 mod common_plants;
 
-use cefas_rl::evaluate::{metrics, references, rollout, summarize};
-use cefas_rl::train::{RunOptions, TrainParams, Trainer};
-use cefas_rl::{DdpgParams, EnvParams, RewardParams, ThesisEnv};
-use rand::SeedableRng;
+use cefas_rl::train::{RunOptions, Trainer};
+use cefas_rl::{presets, ThesisEnv, ThesisEvaluator};
 
-fn env_vars() -> (usize, u64) {
-    let n = std::env::var("CEFAS_RL_EPISODES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
-    let seed = std::env::var("CEFAS_RL_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1);
-    (n, seed)
+fn env_var<T: std::str::FromStr>(name: &str) -> Option<T> {
+    std::env::var(name).ok().and_then(|s| s.parse().ok())
 }
 
-fn run<P: cefas_lti::Plant + Clone>(plant: P, ep: EnvParams, ap: DdpgParams, name: &str) {
-    let (episodes, seed) = env_vars();
-    let tp = TrainParams {
-        max_episodes: episodes,
-        window: 20,
-        stop_average_reward: None,
-        checkpoint_every: 1000,
-    };
-    let env = ThesisEnv::new(plant.clone(), ep.clone()).unwrap();
-    let mut t = Trainer::new(env, ap, tp, seed).unwrap();
-    let mut eval_env = ThesisEnv::new(plant, ep.clone()).unwrap();
-    let t0 = std::time::Instant::now();
-    let mut best = None;
-    while t.log.len() < episodes {
-        let rec = t.run_episode().unwrap();
-        if rec.episode % 10 == 0 {
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2024);
-            let refs = references(&ep, 20, &mut rng);
-            let pol = t.policy();
-            let ms: Vec<_> = refs
-                .iter()
-                .map(|&r| metrics(&rollout(&mut eval_env, &pol, r).unwrap()))
-                .collect();
-            let s = summarize(&ms);
-            eprintln!(
-                "{name} ep {} avg reward {:.1} | eval: term {} sse {:.3} % max {:.3} % | {:.0} s",
-                rec.episode,
-                rec.average_reward,
-                s.terminations,
-                s.mean_steady_state_error_pct,
-                s.max_steady_state_error_pct,
-                t0.elapsed().as_secs_f64()
-            );
-            if s.terminations == 0 && s.mean_steady_state_error_pct < 2.0 && best.is_none() {
-                best = Some(rec.episode);
-            }
-        }
+fn run<P: cefas_lti::Plant + Clone + 'static>(plant: P, name: &str) {
+    let mut p = presets::preset(name).unwrap();
+    if let Some(n) = env_var("CEFAS_RL_EPISODES") {
+        p.train.max_episodes = n;
     }
-    let _ = t.train(&RunOptions::default());
-    assert!(
-        best.is_some(),
-        "{name}: never met the acceptance criterion in {episodes} episodes"
+    let seed = env_var("CEFAS_RL_SEED").unwrap_or(1);
+    let env = ThesisEnv::new(plant.clone(), p.env.clone()).unwrap();
+    let mut t = Trainer::new(env, p.agent.clone(), p.train.clone(), seed).unwrap();
+    let ev = ThesisEvaluator::new(plant, p.env.clone(), p.train.eval_references, p.train.eval_seed).unwrap();
+    t.set_evaluator(Box::new(ev));
+    let t0 = std::time::Instant::now();
+    t.train(&RunOptions::default()).unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    for e in &t.evaluations {
+        let s = &e.summary;
+        eprintln!(
+            "{name} ep {:>3} ({:>6} steps): term {:>2}, mean sse {:8.3} %, max {:8.3} %{}",
+            e.episode,
+            e.total_steps,
+            s.terminations,
+            s.mean_steady_state_error_pct,
+            s.max_steady_state_error_pct,
+            if e.best { "  best so far" } else { "" }
+        );
+    }
+    let best = t.best.as_ref().expect("the evaluation callback kept a policy");
+    eprintln!(
+        "{name}: {} episodes ({} steps) in {wall:.0} s; kept the policy of episode {}: {} terminations, mean \
+         steady-state error {:.3} %",
+        t.log.len(),
+        t.total_steps,
+        best.episode,
+        best.summary.terminations,
+        best.summary.mean_steady_state_error_pct
     );
+    assert!(
+        best.summary.meets(2.0),
+        "{name}: the best policy (episode {}) has {} terminations and mean steady-state error {:.3} %",
+        best.episode,
+        best.summary.terminations,
+        best.summary.mean_steady_state_error_pct
+    );
+    // the kept policy written by `cefas train` is re-evaluated by `cefas evaluate`: check it is what was scored
+    assert_eq!(t.selected_policy(), best.policy);
 }
 
 #[test]
 #[ignore]
 fn tf21_sys_learns_to_track() {
-    run(
-        common_plants::tf21(),
-        EnvParams::default(),
-        DdpgParams::default(),
-        "tf21_sys",
-    );
-}
-
-/// The tf71 environment defaults of `cefas train --plant tf71`.
-pub fn tf71_env() -> EnvParams {
-    EnvParams {
-        action_scale: 5.0,
-        u_min: -20.0,
-        u_max: 20.0,
-        obs_scale: [0.002, 0.05, 0.01],
-        reward: RewardParams {
-            d: 5.0,
-            ..RewardParams::default()
-        },
-        ..EnvParams::default()
-    }
-}
-
-/// The tf71 agent defaults of `cefas train --plant tf71`: less exploration noise.
-pub fn tf71_agent() -> DdpgParams {
-    let mut p = DdpgParams::default();
-    p.noise.std_dev = 0.1;
-    p
+    run(common_plants::tf21(), "tf21_sys");
 }
 
 #[test]
 #[ignore]
-fn tf71_learns_to_track() {
-    run(common_plants::tf71(), tf71_env(), tf71_agent(), "tf71");
+fn line_learns_to_track() {
+    let line = cefas_plant::line::Line::new(&cefas_plant::params::PlantParams::default()).unwrap();
+    run(line, "line");
+}
+
+#[test]
+#[ignore]
+fn tf71_record() {
+    run(common_plants::tf71(), "tf71");
 }

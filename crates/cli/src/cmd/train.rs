@@ -6,9 +6,12 @@
 //!
 //! Writes into `DIR` (default `runs/<plant>-seed<N>`): `config.json` (the resolved configuration), `log.csv`
 //! (one row per episode), `checkpoint.bin` (every `train.checkpoint_every` episodes, atomically), `policy.json`
-//! (the actor) and `summary.json` (final average reward, weights' checksum, training time, and the trained
-//! policy's metrics on 20 seeded random references). `--resume` continues from `DIR/checkpoint.bin` with the
-//! configuration in `DIR/config.json`; the result is bit-identical to an uninterrupted run.
+//! (the delivered policy) and `summary.json` (final average reward, weights' checksum, training time, and the
+//! delivered policy's metrics on 20 seeded random references). With `train.eval_every = K > 0` (the plant
+//! defaults use 5) the deterministic policy is evaluated every K episodes on those references (`eval.csv`) and the
+//! best one is delivered as `policy.json` (the last actor is `policy_final.json`). `--resume` continues from
+//! `DIR/checkpoint.bin` with the configuration in `DIR/config.json`; the result is bit-identical to an
+//! uninterrupted run, best policy included.
 //!
 //! The TOML config overrides the plant's defaults key by key:
 //! ```toml
@@ -25,7 +28,7 @@ use anyhow::Context;
 use cefas_lti::{convert::tf2ss, Plant, SsPlant, Tf};
 use cefas_rl::env::BoxedPlant;
 use cefas_rl::evaluate::{metrics, references, rollout, summarize, Summary};
-use cefas_rl::{DdpgParams, EnvParams, RewardParams, RunOptions, StopReason, ThesisEnv, TrainParams, Trainer};
+use cefas_rl::{DdpgParams, EnvParams, RunOptions, StopReason, ThesisEnv, ThesisEvaluator, TrainParams, Trainer};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -115,39 +118,20 @@ pub fn build_plant(name: &str) -> anyhow::Result<BoxedPlant> {
     )))
 }
 
-/// The defaults that learn on each plant (docs/parts/validation-rl.md).
+/// The defaults that learn on each plant ([`cefas_rl::presets`]; docs/validation.md, RL section).
 pub fn plant_defaults(name: &str) -> TrainConfig {
-    let mut c = TrainConfig {
+    let p = cefas_rl::presets::preset(name).unwrap_or_else(|| cefas_rl::presets::Preset {
+        env: EnvParams::default(),
+        agent: DdpgParams::default(),
+        train: TrainParams::default(),
+    });
+    TrainConfig {
         plant: name.into(),
-        ..TrainConfig::default()
-    };
-    c.train.stop_average_reward = None;
-    c.train.max_episodes = 40;
-    match name {
-        "tf71" => {
-            // DC gain -6.4 MPa/V: 80 MPa needs about -12.5 V; the 7th-order dynamics are slow (pole at -0.0054).
-            c.env.action_scale = 5.0;
-            c.env.u_min = -20.0;
-            c.env.u_max = 20.0;
-            c.env.obs_scale = [0.002, 0.05, 0.01];
-            c.env.reward = RewardParams {
-                d: 5.0,
-                ..RewardParams::default()
-            };
-            c.agent.noise.std_dev = 0.1;
-        }
-        "tf051" => {
-            // DC gain -158 MPa/V and two poles on the imaginary axis: small voltages.
-            c.env.action_scale = 0.5;
-            c.env.u_min = -2.0;
-            c.env.u_max = 2.0;
-        }
-        "line" => {
-            c.env.output_gain = 1e-6;
-        }
-        _ => {}
+        seed: 1,
+        env: p.env,
+        agent: p.agent,
+        train: p.train,
     }
-    c
 }
 
 fn merge(base: &mut toml::Value, over: toml::Value) {
@@ -208,6 +192,16 @@ pub fn evaluate_policy(
     Ok((ms, s))
 }
 
+/// The evaluation callback's evaluator for a configuration (its `train.eval_references` and `train.eval_seed`).
+fn evaluator(c: &TrainConfig) -> anyhow::Result<ThesisEvaluator<BoxedPlant>> {
+    Ok(ThesisEvaluator::new(
+        build_plant(&c.plant)?,
+        c.env.clone(),
+        c.train.eval_references.max(1),
+        c.train.eval_seed,
+    )?)
+}
+
 /// Seed of the evaluation references in `summary.json` and `cefas evaluate`.
 pub const EVAL_SEED: u64 = 2024;
 
@@ -256,7 +250,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             c.train.max_episodes = n;
         }
         let env = ThesisEnv::new(build_plant(&c.plant)?, c.env.clone())?;
-        let t = Trainer::resume(env, &dir.join("checkpoint.bin"), Some(c.train.clone()))?;
+        let mut t = Trainer::resume(env, &dir.join("checkpoint.bin"), Some(c.train.clone()))?;
+        t.set_evaluator(Box::new(evaluator(&c)?));
         (c, t)
     } else {
         let mut c = resolve_config(&args.plant, args.common.config.as_deref())?;
@@ -267,7 +262,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             c.train.max_episodes = n;
         }
         let env = ThesisEnv::new(build_plant(&c.plant)?, c.env.clone()).map_err(|e| input_error(e.to_string()))?;
-        let t = Trainer::new(env, c.agent.clone(), c.train.clone(), c.seed).map_err(|e| input_error(e.to_string()))?;
+        let mut t =
+            Trainer::new(env, c.agent.clone(), c.train.clone(), c.seed).map_err(|e| input_error(e.to_string()))?;
+        t.set_evaluator(Box::new(evaluator(&c)?));
         (c, t)
     };
     let dir = out_given.unwrap_or_else(|| PathBuf::from(format!("runs/{}-seed{}", config.plant, config.seed)));
@@ -284,7 +281,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         episode_budget: None,
     })?;
     let wall = t0.elapsed().as_secs_f64();
-    let policy = trainer.policy();
+    let policy = trainer.selected_policy();
     let (_, eval) = evaluate_policy(&config.plant, &config.env, &policy, 20, EVAL_SEED)?;
     let last = trainer.log.last();
     let steps_here = trainer.total_steps - steps_before;
@@ -305,6 +302,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "best_average_reward": jf(trainer.log.iter().map(|r| r.average_reward).fold(f64::NEG_INFINITY, f64::max)),
         "policy_checksum": format!("{:016x}", policy.checksum()),
         "weights_checksum": format!("{:016x}", trainer.agent.checksum()),
+        "best_episode": trainer.best.as_ref().map(|b| b.episode),
+        "evaluations": trainer.evaluations.len(),
         "wall_s_this_run": jf(wall),
         "steps_per_second": jf(steps_here as f64 / wall.max(1e-9)),
         "evaluation": summary_json(&eval),

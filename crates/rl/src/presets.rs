@@ -1,0 +1,77 @@
+//! Plant-specific defaults: the environment, agent and training options `cefas train --plant NAME` starts from
+//! (and the acceptance tests use), one place for both. Why each differs from the generic defaults is in
+//! docs/validation.md, section "Reinforcement learning".
+
+use crate::ddpg::{Algorithm, DdpgParams};
+use crate::env::{EnvParams, RewardParams};
+use crate::train::TrainParams;
+
+/// The plants with presets.
+pub const PLANTS: [&str; 4] = ["tf21_sys", "tf71", "tf051", "line"];
+
+/// Environment, agent and training options for one plant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preset {
+    /// Environment.
+    pub env: EnvParams,
+    /// Agent.
+    pub agent: DdpgParams,
+    /// Training.
+    pub train: TrainParams,
+}
+
+/// The defaults of `cefas train --plant name` (`None` for an unknown name).
+///
+/// Common to all: train for a fixed number of episodes (no reward target: the thesis' 8000 is out of reach with
+/// these reward coefficients) and evaluate the deterministic policy every 5 episodes on the 20 references of seed
+/// 2024, keeping the best (the evaluation callback of [`crate::train`]).
+pub fn preset(name: &str) -> Option<Preset> {
+    let mut env = EnvParams::default();
+    let mut agent = DdpgParams::default();
+    let mut train = TrainParams {
+        stop_average_reward: None,
+        max_episodes: 40,
+        eval_every: 5,
+        ..TrainParams::default()
+    };
+    match name {
+        "tf21_sys" => {}
+        "tf71" => {
+            // DC gain -6.4 MPa/V: 80 MPa needs about -12.5 V; the 7th-order dynamics are slow (pole at -0.0054).
+            env.action_scale = 5.0;
+            env.u_min = -20.0;
+            env.u_max = 20.0;
+            env.obs_scale = [0.002, 0.05, 0.01];
+            env.reward = RewardParams {
+                d: 5.0,
+                ..RewardParams::default()
+            };
+            agent.noise.std_dev = 0.1;
+        }
+        "tf051" => {
+            // DC gain -158 MPa/V and two poles on the imaginary axis: small voltages.
+            env.action_scale = 0.5;
+            env.u_min = -2.0;
+            env.u_max = 2.0;
+        }
+        "line" => {
+            line(&mut env, &mut agent, &mut train);
+        }
+        _ => return None,
+    }
+    Some(Preset { env, agent, train })
+}
+
+/// The nonlinear line: its output is already in MPa (`line.output_gain` 1e-6 of the plant parameters), its
+/// actuator integrates (about 5800 MPa per volt-second at 50 MPa, 15 times more at 20 MPa, 4 times less at
+/// 80 MPa: the rolling map is steep at small drafts) with a lightly damped mode at -2.19 ± 9.11j rad/s, so the
+/// voltages are millivolts: action × 1 mV clipped to ±10 mV. TD3 instead of DDPG (DDPG's policy swings between
+/// good and oscillating at the low references from one evaluation to the next), 80 episodes.
+fn line(env: &mut EnvParams, agent: &mut DdpgParams, train: &mut TrainParams) {
+    env.output_gain = 1.0;
+    env.action_scale = 1e-3;
+    env.u_min = -0.01;
+    env.u_max = 0.01;
+    agent.algorithm = Algorithm::Td3;
+    train.max_episodes = 80;
+}
