@@ -78,7 +78,75 @@ fn train_writes_policy_log_and_summary_and_resumes_bit_identically() {
         .collect();
     assert_eq!(names[0], "ddpg");
     assert!(names.contains(&"pid"), "{names:?}");
+    assert!(names.contains(&"lqg"), "{names:?}");
     assert_eq!(v["controllers"][0]["rollouts"].as_array().unwrap().len(), 3);
+    // the same references for every controller
+    for c in v["controllers"].as_array().unwrap() {
+        let refs: Vec<f64> = c["rollouts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["reference"].as_f64().unwrap())
+            .collect();
+        let want: Vec<f64> = v["references"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_f64().unwrap())
+            .collect();
+        assert_eq!(refs, want);
+    }
+    // the tracking LQG (integral action) on tf21_sys: no termination, no steady-state error
+    let lqg = v["controllers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "lqg")
+        .unwrap();
+    assert_eq!(lqg["summary"]["terminations"], 0);
+    let sse = lqg["summary"]["mean_steady_state_error_pct"].as_f64().unwrap();
+    assert!(sse < 0.1, "LQG steady-state error {sse} %");
+}
+
+#[test]
+fn evaluate_compares_with_lqg_on_every_plant() {
+    // a policy trained for one short episode; what is checked is that PID and LQG are designed and run on each
+    // plant's own linear model (the line: its reduced linearization about 50 MPa)
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("tiny.toml");
+    for plant in ["tf71", "tf051", "line"] {
+        std::fs::write(&cfg, "[env]\nfinal_time = 1.0\n[train]\neval_every = 0\n").unwrap();
+        let out = dir.path().join(plant);
+        let o = cefas()
+            .args(["train", "--plant", plant, "--episodes", "1", "--json", "--config"])
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{plant}: {}", String::from_utf8_lossy(&o.stderr));
+        // evaluate over the full 200 s horizon: rewrite the environment's final time in config.json
+        let cj = out.join("config.json");
+        let mut c: serde_json::Value = serde_json::from_slice(&std::fs::read(&cj).unwrap()).unwrap();
+        c["env"]["final_time"] = serde_json::json!(200.0);
+        std::fs::write(&cj, serde_json::to_vec(&c).unwrap()).unwrap();
+        let o = cefas()
+            .args(["evaluate", "--references", "4", "--json", "--policy"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{plant}: {}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let lqg = v["controllers"].as_array().unwrap().iter().find(|c| c["name"] == "lqg");
+        let lqg = lqg.unwrap_or_else(|| panic!("{plant}: no lqg in {v}"));
+        assert_eq!(lqg["summary"]["terminations"], 0, "{plant}: {lqg}");
+        let sse = lqg["summary"]["mean_steady_state_error_pct"].as_f64().unwrap();
+        assert!(sse < 2.0, "{plant}: LQG steady-state error {sse} %");
+        assert!(
+            v["controllers"].as_array().unwrap().iter().any(|c| c["name"] == "pid"),
+            "{plant}"
+        );
+    }
 }
 
 #[test]

@@ -89,12 +89,38 @@ impl Dense {
         p[self.biases()].iter_mut().for_each(|b| *b = 0.0);
     }
     /// `y = x Wᵀ + b` over `batch` rows.
+    ///
+    /// Each output is `b_o + W_{o,0} x_0 + W_{o,1} x_1 + …`, summed in that order; four rows of the batch are
+    /// computed together (four independent sums in flight instead of one latency-bound chain), which changes the
+    /// speed, not the rounding.
     #[inline]
     pub fn forward(&self, p: &[f64], x: &[f64], batch: usize, y: &mut [f64]) {
+        const R: usize = 4;
         let (ni, no) = (self.n_in, self.n_out);
         let w = &p[self.weights()];
         let b = &p[self.biases()];
-        for k in 0..batch {
+        let full = batch / R * R;
+        for k0 in (0..full).step_by(R) {
+            let xs = &x[k0 * ni..(k0 + R) * ni];
+            let (x0, rest) = xs.split_at(ni);
+            let (x1, rest) = rest.split_at(ni);
+            let (x2, x3) = rest.split_at(ni);
+            for o in 0..no {
+                let wo = &w[o * ni..(o + 1) * ni];
+                let mut s = [b[o]; R];
+                for i in 0..ni {
+                    let wi = wo[i];
+                    s[0] += wi * x0[i];
+                    s[1] += wi * x1[i];
+                    s[2] += wi * x2[i];
+                    s[3] += wi * x3[i];
+                }
+                for (r, v) in s.iter().enumerate() {
+                    y[(k0 + r) * no + o] = *v;
+                }
+            }
+        }
+        for k in full..batch {
             let xk = &x[k * ni..(k + 1) * ni];
             let yk = &mut y[k * no..(k + 1) * no];
             for o in 0..no {
@@ -119,19 +145,38 @@ impl Dense {
         g: Option<&mut [f64]>,
         dx: Option<&mut [f64]>,
     ) {
+        const C: usize = 8;
         let (ni, no) = (self.n_in, self.n_out);
         if let Some(g) = g {
             let (gw, gb) = g[self.offset..self.offset + self.n_params()].split_at_mut(ni * no);
+            // each gradient sums its batch terms in batch order; C weights of a row are accumulated in registers
             for k in 0..batch {
-                let xk = &x[k * ni..(k + 1) * ni];
-                let dyk = &dy[k * no..(k + 1) * no];
-                for o in 0..no {
-                    let d = dyk[o];
-                    gb[o] += d;
-                    let gwo = &mut gw[o * ni..(o + 1) * ni];
-                    for i in 0..ni {
-                        gwo[i] += d * xk[i];
+                for (g, &d) in gb.iter_mut().zip(&dy[k * no..(k + 1) * no]) {
+                    *g += d;
+                }
+            }
+            for o in 0..no {
+                let gwo = &mut gw[o * ni..(o + 1) * ni];
+                let mut i0 = 0;
+                while i0 + C <= ni {
+                    let mut acc = [0.0; C];
+                    acc.copy_from_slice(&gwo[i0..i0 + C]);
+                    for k in 0..batch {
+                        let d = dy[k * no + o];
+                        let xk = &x[k * ni + i0..k * ni + i0 + C];
+                        for j in 0..C {
+                            acc[j] += d * xk[j];
+                        }
                     }
+                    gwo[i0..i0 + C].copy_from_slice(&acc);
+                    i0 += C;
+                }
+                for (i, g) in gwo.iter_mut().enumerate().skip(i0) {
+                    let mut a = *g;
+                    for k in 0..batch {
+                        a += dy[k * no + o] * x[k * ni + i];
+                    }
+                    *g = a;
                 }
             }
         }
@@ -140,14 +185,69 @@ impl Dense {
             for k in 0..batch {
                 let dyk = &dy[k * no..(k + 1) * no];
                 let dxk = &mut dx[k * ni..(k + 1) * ni];
-                dxk.iter_mut().for_each(|v| *v = 0.0);
-                for o in 0..no {
-                    let d = dyk[o];
-                    let wo = &w[o * ni..(o + 1) * ni];
-                    for i in 0..ni {
-                        dxk[i] += d * wo[i];
+                // each input gradient sums over the outputs in order, from 0
+                let mut i0 = 0;
+                while i0 + C <= ni {
+                    let mut acc = [0.0; C];
+                    for (o, &d) in dyk.iter().enumerate() {
+                        let wo = &w[o * ni + i0..o * ni + i0 + C];
+                        for j in 0..C {
+                            acc[j] += d * wo[j];
+                        }
+                    }
+                    dxk[i0..i0 + C].copy_from_slice(&acc);
+                    i0 += C;
+                }
+                for (i, v) in dxk.iter_mut().enumerate().skip(i0) {
+                    let mut a = 0.0;
+                    for (o, &d) in dyk.iter().enumerate() {
+                        a += d * w[o * ni + i];
+                    }
+                    *v = a;
+                }
+            }
+        }
+    }
+
+    /// [`Dense::forward`] through the transposed weights `wt` (a scratch buffer of `n_in * n_out`, overwritten):
+    /// the same sums in the same order, C outputs at a time in registers (vectorized over the outputs).
+    #[inline]
+    pub fn forward_t(&self, p: &[f64], x: &[f64], batch: usize, y: &mut [f64], wt: &mut [f64]) {
+        const C: usize = 8;
+        let (ni, no) = (self.n_in, self.n_out);
+        if no < C {
+            return self.forward(p, x, batch, y);
+        }
+        let w = &p[self.weights()];
+        let b = &p[self.biases()];
+        let wt = &mut wt[..ni * no];
+        for o in 0..no {
+            for i in 0..ni {
+                wt[i * no + o] = w[o * ni + i];
+            }
+        }
+        for k in 0..batch {
+            let xk = &x[k * ni..(k + 1) * ni];
+            let yk = &mut y[k * no..(k + 1) * no];
+            let mut o0 = 0;
+            while o0 + C <= no {
+                let mut acc = [0.0; C];
+                acc.copy_from_slice(&b[o0..o0 + C]);
+                for (i, &xi) in xk.iter().enumerate() {
+                    let row = &wt[i * no + o0..i * no + o0 + C];
+                    for j in 0..C {
+                        acc[j] += row[j] * xi;
                     }
                 }
+                yk[o0..o0 + C].copy_from_slice(&acc);
+                o0 += C;
+            }
+            for o in o0..no {
+                let mut s = b[o];
+                for (i, &xi) in xk.iter().enumerate() {
+                    s += wt[i * no + o] * xi;
+                }
+                yk[o] = s;
             }
         }
     }
@@ -162,6 +262,8 @@ pub struct Mlp {
     /// `outs[0]` is a copy of the input, `outs[l + 1]` the activated output of layer `l`.
     outs: Vec<Vec<f64>>,
     deltas: Vec<Vec<f64>>,
+    /// Transposed weights of the widest layer (scratch of [`Dense::forward_t`]).
+    wt: Vec<f64>,
 }
 
 impl Mlp {
@@ -185,12 +287,14 @@ impl Mlp {
         }
         let outs: Vec<Vec<f64>> = sizes.iter().map(|&n| vec![0.0; n * max_batch]).collect();
         let deltas = outs.clone();
+        let wt = vec![0.0; layers.iter().map(|d| d.n_in * d.n_out).max().unwrap_or(0)];
         Mlp {
             layers,
             acts: acts.to_vec(),
             max_batch,
             outs,
             deltas,
+            wt,
         }
     }
     /// The layers (for per-tensor gradient clipping and introspection).
@@ -228,7 +332,7 @@ impl Mlp {
             let (lo, hi) = self.outs.split_at_mut(l + 1);
             let d = self.layers[l];
             let y = &mut hi[0][..d.n_out * batch];
-            d.forward(p, &lo[l], batch, y);
+            d.forward_t(p, &lo[l], batch, y, &mut self.wt);
             self.acts[l].apply(y);
         }
         self.output(batch)
@@ -359,7 +463,10 @@ impl Critic {
                 *d = 0.0;
             }
         }
-        self.state.backward(p, &self.dh[..n], batch, g.as_deref_mut(), None);
+        // the state path only carries parameter gradients (the actor's step asks for ∂Q/∂a alone: skip it)
+        if g.is_some() {
+            self.state.backward(p, &self.dh[..n], batch, g.as_deref_mut(), None);
+        }
         self.action.backward(p, &self.dh[..n], batch, g, da);
     }
 }
