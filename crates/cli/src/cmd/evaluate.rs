@@ -448,8 +448,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let refs = references(&env, args.references, &mut rng);
 
     let mut controllers: Vec<(String, Box<dyn Controller>, String)> = Vec::new();
+    let algo = match cfg.agent.algorithm {
+        cefas_rl::Algorithm::Ddpg => "ddpg",
+        cefas_rl::Algorithm::Td3 => "td3",
+    };
     controllers.push((
-        "ddpg".into(),
+        algo.into(),
         Box::new(PolicyController::new(policy.clone(), env.clone())?),
         format!("policy {:016x} from {}", policy.checksum(), args.policy.display()),
     ));
