@@ -96,7 +96,7 @@ fn train_writes_policy_log_and_summary_and_resumes_bit_identically() {
             .collect();
         assert_eq!(refs, want);
     }
-    // the tracking LQG (integral action) on tf21_sys: no termination, no steady-state error
+    // the tracking LQG on tf21_sys stays in bounds (this run's episodes are 5 s: too short to judge settling)
     let lqg = v["controllers"]
         .as_array()
         .unwrap()
@@ -104,8 +104,6 @@ fn train_writes_policy_log_and_summary_and_resumes_bit_identically() {
         .find(|c| c["name"] == "lqg")
         .unwrap();
     assert_eq!(lqg["summary"]["terminations"], 0);
-    let sse = lqg["summary"]["mean_steady_state_error_pct"].as_f64().unwrap();
-    assert!(sse < 0.1, "LQG steady-state error {sse} %");
 }
 
 #[test]
@@ -114,7 +112,7 @@ fn evaluate_compares_with_lqg_on_every_plant() {
     // plant's own linear model (the line: its reduced linearization about 50 MPa)
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("tiny.toml");
-    for plant in ["tf71", "tf051", "line"] {
+    for plant in ["tf21_sys", "tf71", "tf051", "line"] {
         std::fs::write(&cfg, "[env]\nfinal_time = 1.0\n[train]\neval_every = 0\n").unwrap();
         let out = dir.path().join(plant);
         let o = cefas()
@@ -141,7 +139,8 @@ fn evaluate_compares_with_lqg_on_every_plant() {
         let lqg = lqg.unwrap_or_else(|| panic!("{plant}: no lqg in {v}"));
         assert_eq!(lqg["summary"]["terminations"], 0, "{plant}: {lqg}");
         let sse = lqg["summary"]["mean_steady_state_error_pct"].as_f64().unwrap();
-        assert!(sse < 2.0, "{plant}: LQG steady-state error {sse} %");
+        let tol = if plant == "tf21_sys" { 0.01 } else { 2.0 };
+        assert!(sse < tol, "{plant}: LQG steady-state error {sse} %");
         assert!(
             v["controllers"].as_array().unwrap().iter().any(|c| c["name"] == "pid"),
             "{plant}"
