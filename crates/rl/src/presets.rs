@@ -6,6 +6,10 @@ use crate::ddpg::{Algorithm, DdpgParams};
 use crate::env::{EnvParams, RewardParams};
 use crate::train::TrainParams;
 
+/// Seed of the validation references on which the evaluation callback selects the policy (the test set of
+/// `cefas evaluate` uses seed 2024).
+pub const VALIDATION_SEED: u64 = 7;
+
 /// The plants with presets.
 pub const PLANTS: [&str; 4] = ["tf21_sys", "tf71", "tf051", "line"];
 
@@ -23,8 +27,10 @@ pub struct Preset {
 /// The defaults of `cefas train --plant name` (`None` for an unknown name).
 ///
 /// Common to all: train for a fixed number of episodes (no reward target: the thesis' 8000 is out of reach with
-/// these reward coefficients) and evaluate the deterministic policy every 5 episodes on the 20 references of seed
-/// 2024, keeping the best (the evaluation callback of [`crate::train`]).
+/// these reward coefficients) and evaluate the deterministic policy every 5 episodes on 20 validation references
+/// (seed [`VALIDATION_SEED`]), keeping the best (the evaluation callback of [`crate::train`]). The acceptance
+/// figures (`summary.json`, `cefas evaluate`) are measured on the 20 test references of seed 2024, which the
+/// selection never sees.
 pub fn preset(name: &str) -> Option<Preset> {
     let mut env = EnvParams::default();
     let mut agent = DdpgParams::default();
@@ -32,6 +38,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         stop_average_reward: None,
         max_episodes: 40,
         eval_every: 5,
+        eval_seed: VALIDATION_SEED,
         ..TrainParams::default()
     };
     match name {

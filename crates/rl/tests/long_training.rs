@@ -8,6 +8,7 @@
 
 mod common_plants;
 
+use cefas_rl::evaluate::PolicyEvaluator;
 use cefas_rl::train::{RunOptions, Trainer};
 use cefas_rl::{presets, ThesisEnv, ThesisEvaluator};
 
@@ -23,6 +24,7 @@ fn run<P: cefas_lti::Plant + Clone + 'static>(plant: P, name: &str) {
     let seed = env_var("CEFAS_RL_SEED").unwrap_or(1);
     let env = ThesisEnv::new(plant.clone(), p.env.clone()).unwrap();
     let mut t = Trainer::new(env, p.agent.clone(), p.train.clone(), seed).unwrap();
+    let plant_for_test = plant.clone();
     let ev = ThesisEvaluator::new(plant, p.env.clone(), p.train.eval_references, p.train.eval_seed).unwrap();
     t.set_evaluator(Box::new(ev));
     let t0 = std::time::Instant::now();
@@ -50,12 +52,20 @@ fn run<P: cefas_lti::Plant + Clone + 'static>(plant: P, name: &str) {
         best.summary.terminations,
         best.summary.mean_steady_state_error_pct
     );
+    // Selected on the validation references (seed 7); judged on the held-out test references of seed 2024.
+    assert_ne!(p.train.eval_seed, 2024, "selection and test sets must differ");
+    let mut test = ThesisEvaluator::new(plant_for_test, p.env.clone(), 20, 2024).unwrap();
+    let s = test.evaluate(&best.policy).unwrap();
+    eprintln!(
+        "{name}: test set (seed 2024): {} terminations, mean steady-state error {:.3} %",
+        s.terminations, s.mean_steady_state_error_pct
+    );
     assert!(
-        best.summary.meets(2.0),
-        "{name}: the best policy (episode {}) has {} terminations and mean steady-state error {:.3} %",
+        s.meets(2.0),
+        "{name}: the kept policy (episode {}) has {} terminations and mean steady-state error {:.3} % on the test set",
         best.episode,
-        best.summary.terminations,
-        best.summary.mean_steady_state_error_pct
+        s.terminations,
+        s.mean_steady_state_error_pct
     );
     // the kept policy written by `cefas train` is re-evaluated by `cefas evaluate`: check it is what was scored
     assert_eq!(t.selected_policy(), best.policy);
