@@ -214,9 +214,9 @@ fn all_margins_loop(lp: &Loop) -> AllMargins {
     all_margins_grid(lp)
 }
 
-fn all_margins_grid(lp: &Loop) -> AllMargins {
-    let w = lp.grid();
-    let l: Vec<C64> = w.iter().map(|&x| (lp.eval)(x)).collect();
+/// Empty crossing lists with the loop's stability, and the phase crossover at `w = 0` when `L(0)` is finite
+/// and on the negative real axis.
+fn margins_with_dc_crossing(lp: &Loop) -> AllMargins {
     let mut out = AllMargins {
         gain_margins: vec![],
         gm_frequencies: vec![],
@@ -226,12 +226,18 @@ fn all_margins_grid(lp: &Loop) -> AllMargins {
         sm_frequencies: vec![],
         closed_loop_stable: lp.closed_loop_stable,
     };
-    // Phase crossover at w = 0.
     let l0 = (lp.eval)(0.0);
     if l0.re.is_finite() && l0.im.is_finite() && l0.re <= 0.0 && l0.im.abs() <= 1e-12 * l0.norm().max(1e-300) {
         out.gm_frequencies.push(0.0);
         out.gain_margins.push(1.0 / l0.norm());
     }
+    out
+}
+
+fn all_margins_grid(lp: &Loop) -> AllMargins {
+    let w = lp.grid();
+    let l: Vec<C64> = w.iter().map(|&x| (lp.eval)(x)).collect();
+    let mut out = margins_with_dc_crossing(lp);
     let lnmag = |z: C64| z.norm().ln();
     let sinarg = |z: C64| {
         let r = z.norm();
@@ -461,20 +467,7 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
     } else {
         positive_sqrt_roots(&sm_poly)?
     };
-    let mut out = AllMargins {
-        gain_margins: vec![],
-        gm_frequencies: vec![],
-        phase_margins: vec![],
-        pm_frequencies: vec![],
-        stability_margins: vec![],
-        sm_frequencies: vec![],
-        closed_loop_stable: lp.closed_loop_stable,
-    };
-    let l0 = (lp.eval)(0.0);
-    if l0.re.is_finite() && l0.im.is_finite() && l0.re <= 0.0 && l0.im.abs() <= 1e-12 * l0.norm().max(1e-300) {
-        out.gm_frequencies.push(0.0);
-        out.gain_margins.push(1.0 / l0.norm());
-    }
+    let mut out = margins_with_dc_crossing(lp);
     for w0 in wg {
         let Some(wc) = refine_root(&mut |x| ln_abs((lp.eval)(x)), w0) else {
             continue;
