@@ -234,19 +234,40 @@ fn margins_with_dc_crossing(lp: &Loop) -> AllMargins {
     out
 }
 
+/// `sin arg z = Im z / |z|`, whose sign changes mark the phase crossovers; NaN where `z` is 0 or infinite.
+fn sin_arg(z: C64) -> f64 {
+    let r = abs_fast(z);
+    if r == 0.0 || !r.is_finite() {
+        f64::NAN
+    } else {
+        z.im / r
+    }
+}
+
+impl AllMargins {
+    /// Records the gain crossover `wc` (with `z = L(j wc)`) if `|z|` is 1 within `1e-6`.
+    fn add_gain_crossover(&mut self, wc: f64, z: C64) {
+        if (z.norm() - 1.0).abs() < 1e-6 {
+            self.pm_frequencies.push(wc);
+            self.phase_margins
+                .push(z.im.atan2(z.re).to_degrees().rem_euclid(360.0) - 180.0);
+        }
+    }
+
+    /// Records the phase crossover `w180 > 0` (with `z = L(j w180)`) if `z` is on the negative real axis.
+    fn add_phase_crossover(&mut self, w180: f64, z: C64) {
+        if w180 > 0.0 && z.re <= 0.0 && z.im.abs() <= 1e-6 * z.norm() {
+            self.gm_frequencies.push(w180);
+            self.gain_margins.push(1.0 / z.norm());
+        }
+    }
+}
+
 fn all_margins_grid(lp: &Loop) -> AllMargins {
     let w = lp.grid();
     let l: Vec<C64> = w.iter().map(|&x| (lp.eval)(x)).collect();
     let mut out = margins_with_dc_crossing(lp);
     let lnmag = |z: C64| z.norm().ln();
-    let sinarg = |z: C64| {
-        let r = z.norm();
-        if r == 0.0 || !r.is_finite() {
-            f64::NAN
-        } else {
-            z.im / r
-        }
-    };
     for k in 0..w.len().saturating_sub(1) {
         let (a, b) = (w[k], w[k + 1]);
         // Gain crossover.
@@ -257,26 +278,17 @@ fn all_margins_grid(lp: &Loop) -> AllMargins {
             } else {
                 brent_root(&mut |x| lnmag((lp.eval)(x)), a, b, ga, gb, tol_w(a))
             };
-            let z = (lp.eval)(wc);
-            if (z.norm() - 1.0).abs() < 1e-6 {
-                out.pm_frequencies.push(wc);
-                out.phase_margins
-                    .push(z.im.atan2(z.re).to_degrees().rem_euclid(360.0) - 180.0);
-            }
+            out.add_gain_crossover(wc, (lp.eval)(wc));
         }
         // Phase crossover.
-        let (pa, pb) = (sinarg(l[k]), sinarg(l[k + 1]));
+        let (pa, pb) = (sin_arg(l[k]), sin_arg(l[k + 1]));
         if pa.is_finite() && pb.is_finite() && (pb == 0.0 || pa * pb < 0.0) {
             let w180 = if pb == 0.0 {
                 b
             } else {
-                brent_root(&mut |x| sinarg((lp.eval)(x)), a, b, pa, pb, tol_w(a))
+                brent_root(&mut |x| sin_arg((lp.eval)(x)), a, b, pa, pb, tol_w(a))
             };
-            let z = (lp.eval)(w180);
-            if z.re <= 0.0 && z.im.abs() <= 1e-6 * z.norm() && w180 > 0.0 {
-                out.gm_frequencies.push(w180);
-                out.gain_margins.push(1.0 / z.norm());
-            }
+            out.add_phase_crossover(w180, (lp.eval)(w180));
         }
     }
     // Interior local minima of |1 + L|.
@@ -310,65 +322,34 @@ fn all_margins_grid(lp: &Loop) -> AllMargins {
     out
 }
 
-/// Ascending coefficients of the even and odd parts of `p(jw)` as polynomials in `x = w^2`:
+/// The even and odd parts of `p(jw)` as polynomials in `x = w^2` (descending coefficients, like `p`):
 /// `p(jw) = e(w^2) + j w o(w^2)`.
-fn even_odd(p_desc: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let a: Vec<f64> = p_desc.iter().rev().copied().collect();
-    let mut e = vec![];
-    let mut o = vec![];
-    for (k, &c) in a.iter().enumerate() {
-        let m = k / 2;
-        let sign = if m % 2 == 0 { 1.0 } else { -1.0 };
+fn even_odd(p: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (mut e, mut o) = (vec![], vec![]);
+    // k is the power of s; j^k alternates the sign of every second even (odd) term.
+    for (k, &c) in p.iter().rev().enumerate() {
+        let sign = if (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
         if k % 2 == 0 {
             e.push(sign * c);
         } else {
             o.push(sign * c);
         }
     }
+    e.reverse();
+    o.reverse();
     (e, o)
 }
 
-/// Product of ascending polynomials.
-fn amul(a: &[f64], b: &[f64]) -> Vec<f64> {
-    if a.is_empty() || b.is_empty() {
-        return vec![];
-    }
-    let mut out = vec![0.0; a.len() + b.len() - 1];
-    for (i, &x) in a.iter().enumerate() {
-        for (j, &y) in b.iter().enumerate() {
-            out[i + j] += x * y;
-        }
-    }
+/// `x p(x)`.
+fn times_x(p: &[f64]) -> Vec<f64> {
+    let mut out = p.to_vec();
+    out.push(0.0);
     out
 }
 
-/// `a + s b` for ascending polynomials.
-fn aadd(a: &[f64], b: &[f64], s: f64) -> Vec<f64> {
-    let mut out = vec![0.0; a.len().max(b.len())];
-    for (i, &x) in a.iter().enumerate() {
-        out[i] += x;
-    }
-    for (i, &x) in b.iter().enumerate() {
-        out[i] += s * x;
-    }
-    out
-}
-
-/// `x p(x)` for an ascending polynomial.
-fn shift_x(p: &[f64]) -> Vec<f64> {
-    let mut out = vec![0.0];
-    out.extend_from_slice(p);
-    out
-}
-
-/// `|p(jw)|^2 = e^2 + x o^2` as an ascending polynomial in `x = w^2`.
+/// `|p(jw)|^2 = e^2 + x o^2` as a polynomial in `x = w^2`.
 fn abs2(e: &[f64], o: &[f64]) -> Vec<f64> {
-    aadd(&amul(e, e), &shift_x(&amul(o, o)), 1.0)
-}
-
-/// Derivative of an ascending polynomial.
-fn aderiv(p: &[f64]) -> Vec<f64> {
-    p.iter().enumerate().skip(1).map(|(k, &c)| k as f64 * c).collect()
+    poly::add(&poly::mul(e, e), &times_x(&poly::mul(o, o)))
 }
 
 /// `|z|` by the square root of `re^2 + im^2` (faster than `hypot`), falling back to `hypot` where the
@@ -392,14 +373,15 @@ fn ln_abs(z: C64) -> f64 {
     }
 }
 
-/// Positive frequencies `w = sqrt(x)` from the (nearly) real positive roots `x` of an ascending polynomial.
-/// `None` when the polynomial vanishes identically (every frequency would be a root) or its roots fail.
-fn positive_sqrt_roots(p_asc: &[f64]) -> Option<Vec<f64>> {
-    let scale = p_asc.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+/// Positive frequencies `w = sqrt(x)` from the (nearly) real positive roots `x` of a polynomial (descending
+/// coefficients). `None` when the polynomial vanishes identically (every frequency would be a root) or its
+/// roots fail.
+fn positive_sqrt_roots(p: &[f64]) -> Option<Vec<f64>> {
+    let scale = p.iter().fold(0.0f64, |m, c| m.max(c.abs()));
     if !(scale > 0.0) || !scale.is_finite() {
         return None;
     }
-    let desc: Vec<f64> = p_asc.iter().rev().map(|c| c / scale).collect();
+    let desc = poly::scale(p, 1.0 / scale);
     // Polish the roots that may be real positive ones, and the small ones (whose eigenvalues have a large
     // relative error: an integrator's crossover at 1e-13 rad/s is such a root).
     let r = poly::roots_selected(&desc, &|z, big| z.re > 0.0 || z.norm() < 1e-3 * big).ok()?;
@@ -449,53 +431,36 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
     let (ed, od) = even_odd(d);
     let n2 = abs2(&en, &on);
     let g = abs2(&ed, &od);
-    let gain_poly = aadd(&n2, &g, -1.0);
-    let phase_poly = aadd(&amul(&on, &ed), &amul(&en, &od), -1.0);
+    let gain_poly = poly::sub(&n2, &g);
+    let phase_poly = poly::sub(&poly::mul(&on, &ed), &poly::mul(&en, &od));
     // |N + D|^2 = g + h with h = |N|^2 + 2 Re N conj D; f' g - f g' = h' g - h g' without the cancellation of
     // f ~ g when |L| is small.
-    let re_nd = aadd(&amul(&en, &ed), &shift_x(&amul(&on, &od)), 1.0);
-    let h = aadd(&n2, &re_nd, 2.0);
-    let sm_poly = aadd(&amul(&aderiv(&h), &g), &amul(&h, &aderiv(&g)), -1.0);
+    let re_nd = poly::add(&poly::mul(&en, &ed), &times_x(&poly::mul(&on, &od)));
+    let h = poly::add(&n2, &poly::scale(&re_nd, 2.0));
+    let sm_poly = poly::sub(&poly::mul(&poly::deriv(&h), &g), &poly::mul(&h, &poly::deriv(&g)));
+    // The gain polynomial vanishing means |L| = 1 everywhere: the grid handles that; the others may vanish.
+    let roots_unless_zero = |p: &[f64]| {
+        if poly::is_zero(p) {
+            Some(vec![])
+        } else {
+            positive_sqrt_roots(p)
+        }
+    };
     let wg = positive_sqrt_roots(&gain_poly)?;
-    let wp = if phase_poly.iter().all(|&c| c == 0.0) {
-        vec![]
-    } else {
-        positive_sqrt_roots(&phase_poly)?
-    };
-    let ws = if sm_poly.iter().all(|&c| c == 0.0) {
-        vec![]
-    } else {
-        positive_sqrt_roots(&sm_poly)?
-    };
+    let wp = roots_unless_zero(&phase_poly)?;
+    let ws = roots_unless_zero(&sm_poly)?;
     let mut out = margins_with_dc_crossing(lp);
     for w0 in wg {
         let Some(wc) = refine_root(&mut |x| ln_abs((lp.eval)(x)), w0) else {
             continue;
         };
-        let z = (lp.eval)(wc);
-        if (z.norm() - 1.0).abs() < 1e-6 {
-            out.pm_frequencies.push(wc);
-            out.phase_margins
-                .push(z.im.atan2(z.re).to_degrees().rem_euclid(360.0) - 180.0);
-        }
+        out.add_gain_crossover(wc, (lp.eval)(wc));
     }
-    let sinarg = |z: C64| {
-        let r = abs_fast(z);
-        if r == 0.0 || !r.is_finite() {
-            f64::NAN
-        } else {
-            z.im / r
-        }
-    };
     for w0 in wp {
-        let Some(w180) = refine_root(&mut |x| sinarg((lp.eval)(x)), w0) else {
+        let Some(w180) = refine_root(&mut |x| sin_arg((lp.eval)(x)), w0) else {
             continue;
         };
-        let z = (lp.eval)(w180);
-        if w180 > 0.0 && z.re <= 0.0 && z.im.abs() <= 1e-6 * z.norm() {
-            out.gm_frequencies.push(w180);
-            out.gain_margins.push(1.0 / z.norm());
-        }
+        out.add_phase_crossover(w180, (lp.eval)(w180));
     }
     let one = C64::new(1.0, 0.0);
     let dist = |x: f64| abs_fast((lp.eval)(x) + one);
@@ -794,38 +759,29 @@ pub fn disk_margin(l: &Ss) -> Result<DiskMargin> {
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (64-bit LCG), so the cross-check needs no dev-dependency.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
-        }
-    }
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     /// Routh-Hurwitz agrees with the roots on random polynomials of degrees 1-12 with roots over four decades
     /// near and on both sides of the imaginary axis (or declines to decide).
     #[test]
     fn routh_hurwitz_agrees_with_the_roots() {
-        let mut rng = Lcg(11);
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut decided = 0;
         for case in 0..5000 {
-            let n = 1 + (rng.next() * 12.0) as usize;
+            let n = 1 + (rng.random::<f64>() * 12.0) as usize;
             let mut r: Vec<C64> = vec![];
             while r.len() < n {
-                let mag = 10f64.powf(4.0 * rng.next() - 2.0);
-                let re = mag * (2.0 * rng.next() - 1.0) * if rng.next() < 0.3 { 1e-3 } else { 1.0 };
-                if r.len() + 2 <= n && rng.next() < 0.6 {
+                let mag = 10f64.powf(4.0 * rng.random::<f64>() - 2.0);
+                let re = mag * (2.0 * rng.random::<f64>() - 1.0) * if rng.random::<f64>() < 0.3 { 1e-3 } else { 1.0 };
+                if r.len() + 2 <= n && rng.random::<f64>() < 0.6 {
                     r.push(C64::new(re, mag));
                     r.push(C64::new(re, -mag));
                 } else {
                     r.push(C64::new(re, 0.0));
                 }
             }
-            let p = poly::scale(&poly::from_roots(&r), 10f64.powf(6.0 * rng.next() - 3.0));
+            let p = poly::scale(&poly::from_roots(&r), 10f64.powf(6.0 * rng.random::<f64>() - 3.0));
             let stable = r.iter().all(|z| z.re < 0.0);
             if let Some(s) = routh_hurwitz(&p) {
                 decided += 1;
@@ -857,18 +813,18 @@ mod tests {
     /// every minimum of |1 + L| the grid finds.
     #[test]
     fn polynomial_method_agrees_with_the_grid_scan() {
-        let mut rng = Lcg(7);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
         let mut compared = 0;
         for case in 0..2000 {
-            let np = 1 + (rng.next() * 8.0) as usize;
-            let nz = (rng.next() * np as f64) as usize;
-            let roots = |k: usize, rng: &mut Lcg| {
+            let np = 1 + (rng.random::<f64>() * 8.0) as usize;
+            let nz = (rng.random::<f64>() * np as f64) as usize;
+            let roots = |k: usize, rng: &mut ChaCha8Rng| {
                 let mut r: Vec<C64> = vec![];
                 while r.len() < k {
-                    let mag = 10f64.powf(4.0 * rng.next() - 2.0);
-                    let sign = if rng.next() < 0.85 { -1.0 } else { 1.0 };
-                    if r.len() + 2 <= k && rng.next() < 0.5 {
-                        let zeta = 0.02 + 0.9 * rng.next();
+                    let mag = 10f64.powf(4.0 * rng.random::<f64>() - 2.0);
+                    let sign = if rng.random::<f64>() < 0.85 { -1.0 } else { 1.0 };
+                    if r.len() + 2 <= k && rng.random::<f64>() < 0.5 {
+                        let zeta = 0.02 + 0.9 * rng.random::<f64>();
                         let re = sign * zeta * mag;
                         let im = mag * (1.0 - zeta * zeta).sqrt();
                         r.push(C64::new(re, im));
@@ -881,10 +837,10 @@ mod tests {
             };
             let p = roots(np, &mut rng);
             let z = roots(nz, &mut rng);
-            let gain = 10f64.powf(4.0 * rng.next() - 2.0) * if rng.next() < 0.8 { 1.0 } else { -1.0 };
+            let gain = 10f64.powf(4.0 * rng.random::<f64>() - 2.0) * if rng.random::<f64>() < 0.8 { 1.0 } else { -1.0 };
             let num = poly::scale(&poly::from_roots(&z), gain);
             let mut den = poly::from_roots(&p);
-            if rng.next() < 0.2 {
+            if rng.random::<f64>() < 0.2 {
                 // An integrator.
                 den.push(0.0);
             }
