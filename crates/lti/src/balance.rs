@@ -42,6 +42,27 @@ pub struct ScaledSs {
     pub cond_after: f64,
 }
 
+/// One Parlett-Reinsch step (LAPACK `gebal`): the power of two `f` that brings the off-diagonal column norm
+/// `col` (times `f`) and row norm `row` (divided by `f`) within a factor 2 of each other, or `None` when that
+/// would not lower `col + row` by at least 5 % (the iteration has converged for this index).
+pub(crate) fn power_of_two_factor(col: f64, row: f64) -> Option<f64> {
+    let radix = 2.0f64;
+    let s = col + row;
+    let mut f = 1.0;
+    let (mut cc, mut rr) = (col, row);
+    while cc < rr / radix {
+        f *= radix;
+        cc *= radix;
+        rr /= radix;
+    }
+    while cc >= rr * radix {
+        f /= radix;
+        cc /= radix;
+        rr *= radix;
+    }
+    (cc + rr < 0.95 * s).then_some(f)
+}
+
 /// Diagonal power-of-two scaling of a matrix `[[A, B], [C, 0]]` that balances only the state coordinates.
 /// Returns `t` with the scaled blocks `T^-1 A T`, `T^-1 B`, `C T`.
 pub fn balance_abc(a: &Mat, b: &Mat, c: &Mat) -> Vec<f64> {
@@ -50,7 +71,6 @@ pub fn balance_abc(a: &Mat, b: &Mat, c: &Mat) -> Vec<f64> {
     let mut b = b.clone();
     let mut c = c.clone();
     let mut t = vec![1.0f64; n];
-    let radix = 2.0f64;
     let mut sweeps = 0;
     loop {
         let mut changed = false;
@@ -73,20 +93,7 @@ pub fn balance_abc(a: &Mat, b: &Mat, c: &Mat) -> Vec<f64> {
             if col == 0.0 || row == 0.0 {
                 continue;
             }
-            let s = col + row;
-            let mut f = 1.0;
-            let (mut cc, mut rr) = (col, row);
-            while cc < rr / radix {
-                f *= radix;
-                cc *= radix;
-                rr /= radix;
-            }
-            while cc >= rr * radix {
-                f /= radix;
-                cc /= radix;
-                rr *= radix;
-            }
-            if cc + rr < 0.95 * s {
+            if let Some(f) = power_of_two_factor(col, row) {
                 // z_i = x_i / f: row i of A and B divided by f, column i of A and C multiplied by f.
                 changed = true;
                 t[i] *= f;

@@ -117,7 +117,6 @@ pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
 /// [`balance_in_place`] on a row-major `n x n` slice.
 pub(crate) fn balance_flat(a: &mut [f64], n: usize) -> Vec<f64> {
     let mut d = vec![1.0; n];
-    let radix = 2.0f64;
     let mut converged = false;
     let mut sweeps = 0;
     while !converged && sweeps < 100 {
@@ -135,21 +134,7 @@ pub(crate) fn balance_flat(a: &mut [f64], n: usize) -> Vec<f64> {
             if c == 0.0 || r == 0.0 {
                 continue;
             }
-            let s = c + r;
-            let mut f = 1.0;
-            let mut cc = c;
-            let mut rr = r;
-            while cc < rr / radix {
-                f *= radix;
-                cc *= radix;
-                rr /= radix;
-            }
-            while cc >= rr * radix {
-                f /= radix;
-                cc /= radix;
-                rr *= radix;
-            }
-            if (cc + rr) < 0.95 * s {
+            if let Some(f) = crate::balance::power_of_two_factor(c, r) {
                 converged = false;
                 d[i] *= f;
                 for j in 0..n {
