@@ -228,7 +228,7 @@ pub fn care(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
     let g = linalg::symmetrize(&(b * &rinv_bt));
     let qs = linalg::symmetrize(&(&q - &s * &rinv_st));
     let quad = Quad::Factor { b, rinv_bt: &rinv_bt };
-    let (x, steps) = care_core(&f, &g, &qs, Some((a, b)), &quad)?;
+    let (x, steps, closed_loop_poles) = care_core(&f, &g, &qs, Some((a, b)), &quad)?;
     let gain = &rinv_bt * &x + &rinv_st;
     let acl = a - b * &gain;
     // residual in the original form
@@ -240,7 +240,7 @@ pub fn care(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
     let denom = fro(&q) + 2.0 * fro(&atx) + fro(&quad);
     let condition = care_condition(&acl, &f, &g, &qs, &x);
     Ok(RiccatiSolution {
-        closed_loop_poles: linalg::eigenvalues(&acl)?,
+        closed_loop_poles,
         x,
         gain,
         residual: if denom > 0.0 { abs / denom } else { abs },
@@ -259,13 +259,13 @@ pub fn care_g(a: &Mat, g: &Mat, q: &Mat) -> Result<RiccatiSolution> {
     check_square("Q", q, n)?;
     let g = sym_checked("G", g)?;
     let q = sym_checked("Q", q)?;
-    let (x, steps) = care_core(a, &g, &q, None, &Quad::G(&g))?;
+    let (x, steps, closed_loop_poles) = care_core(a, &g, &q, None, &Quad::G(&g))?;
     let gain = &g * &x;
     let acl = a - &gain;
     let (res, rel) = care_residual(a, &Quad::G(&g), &q, &x);
     let condition = care_condition(&acl, a, &g, &q, &x);
     Ok(RiccatiSolution {
-        closed_loop_poles: linalg::eigenvalues(&acl)?,
+        closed_loop_poles,
         x,
         gain,
         residual: rel,
@@ -280,10 +280,12 @@ fn refine_tol(n: usize) -> f64 {
     f64::EPSILON * (n as f64).max(4.0)
 }
 
-fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -> Result<(Mat, usize)> {
+/// The stabilizing solution `X` of `F^T X + X F - X G X + Q = 0`, the Newton steps taken, and the eigenvalues of
+/// the closed loop `F - G X` (which equals `A - B K` of the original problem, cross term included).
+fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -> Result<(Mat, usize, Vec<C64>)> {
     let n = f.nrows();
     if n == 0 {
-        return Ok((Mat::zeros(0, 0), 0));
+        return Ok((Mat::zeros(0, 0), 0, vec![]));
     }
     let d = symplectic_balance(f, g, q);
     let fb = Mat::from_fn(n, n, |i, j| f[(i, j)] * d[j] / d[i]);
@@ -349,7 +351,7 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
     if worst >= 0.0 || dist <= axis_tol && worst > -axis_tol {
         return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
     }
-    Ok((x, steps))
+    Ok((x, steps, cl))
 }
 
 /// Smallest singular value of a complex matrix.
