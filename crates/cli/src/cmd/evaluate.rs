@@ -129,23 +129,28 @@ pub fn rollout_controller(
     })
 }
 
-fn pid_for(plant: &str, env: &EnvParams) -> anyhow::Result<(cefas_control::DiscretePid, String)> {
-    let (g, _, _, what) = linear_model(plant, env)?;
-    let tuned = match cefas_control::pidtune(&g, cefas_control::PidType::PIDF, &cefas_control::TuneOptions::default()) {
-        Ok(t) => t,
-        Err(e) => return Ok((dummy_pid(env)?, format!("pidtune failed: {e}"))),
-    };
+/// The comparison PID of a linear model `g`: `pidtune` PIDF (60° phase margin) run at the environment's sample
+/// time, with its voltage limits and clamping anti-windup; `Err` when `pidtune` finds no controller.
+pub fn tuned_pid(g: &Tf, env: &EnvParams) -> anyhow::Result<(cefas_control::DiscretePid, cefas_control::PidGains)> {
+    let tuned = cefas_control::pidtune(g, cefas_control::PidType::PIDF, &cefas_control::TuneOptions::default())?;
     let p = cefas_control::DiscretePidParams::new(tuned.gains, env.sample_time)
         .limits(env.u_min, env.u_max)
         .anti_windup(cefas_control::AntiWindup::Clamping);
-    let g = &tuned.gains;
-    Ok((
-        cefas_control::DiscretePid::new(p)?,
-        format!(
-            "pidtune PIDF on the {what}: kp {:.4e}, ki {:.4e}, kd {:.4e}, tf {:.4e}",
-            g.kp, g.ki, g.kd, g.tf
-        ),
-    ))
+    Ok((cefas_control::DiscretePid::new(p)?, tuned.gains))
+}
+
+fn pid_for(plant: &str, env: &EnvParams) -> anyhow::Result<(cefas_control::DiscretePid, String)> {
+    let (g, _, _, what) = linear_model(plant, env)?;
+    match tuned_pid(&g, env) {
+        Ok((pid, k)) => Ok((
+            pid,
+            format!(
+                "pidtune PIDF on the {what}: kp {:.4e}, ki {:.4e}, kd {:.4e}, tf {:.4e}",
+                k.kp, k.ki, k.kd, k.tf
+            ),
+        )),
+        Err(e) => Ok((dummy_pid(env)?, format!("pidtune failed: {e}"))),
+    }
 }
 
 /// Weights of the tracking LQG of one plant.

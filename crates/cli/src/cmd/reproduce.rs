@@ -556,12 +556,11 @@ fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
          settling 2 %)."
             .into(),
     );
-    let rows: [(&str, f64, f64, f64, f64, &str, &str, &str, &str); 3] = [
-        ("tf71", -2.3e-7, -2.2e-9, -1.3e-6, 1.0, "153", "566", "7.06", "Stable"),
-        ("tf051", -8.8e-9, -1.9e-10, 0.0, 0.0, "NaN", "NaN", "NaN", "Unstable"),
-        (
-            "tf21_sys", 1.6e-7, 3.2e-8, -6.1e-8, 1.0, "1.45", "12.4", "13.5", "Stable",
-        ),
+    // The thesis' printed rise time, settling time, overshoot and stability; the gains are `compare`'s.
+    let rows: [(&str, &str, &str, &str, &str); 3] = [
+        ("tf71", "153", "566", "7.06", "Stable"),
+        ("tf051", "NaN", "NaN", "NaN", "Unstable"),
+        ("tf21_sys", "1.45", "12.4", "13.5", "Stable"),
     ];
     let mut tab = Table::new(
         "table5_2",
@@ -583,8 +582,12 @@ fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
             "max Re(closed-loop pole)",
         ],
     );
-    for (name, kp, ki, kd, n, r_t, s_t, o_t, st_t) in rows {
+    for (name, r_t, s_t, o_t, st_t) in rows {
         let m = models.iter().find(|m| m.name == name).context("model")?;
+        let &(_, kp, ki, kd, n) = crate::cmd::compare::THESIS_GAINS
+            .iter()
+            .find(|g| g.0 == name)
+            .context("thesis gains")?;
         let g = PidGains::with_n(kp, ki, kd, n)?;
         let cl = closed_loop(&m.tf, &g)?;
         let worst = cl.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);

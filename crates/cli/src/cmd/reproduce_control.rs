@@ -16,7 +16,7 @@ use rand::SeedableRng;
 use serde::Deserialize;
 
 use super::compare;
-use super::evaluate::{rollout_controller, PolicyController};
+use super::evaluate::{linear_model, rollout_controller, tuned_pid, PolicyController};
 use super::reproduce::{check_count, check_pos, range_err, Ctx};
 use super::train::{build_plant, evaluate_policy, plant_defaults, thesis_tf, TrainConfig, EVAL_SEED};
 use crate::plot::{self, Figure, Panel, Series};
@@ -535,20 +535,16 @@ impl Controller for SsController {
 
 /// The MPa model of an identified plant and its environment (`cefas train`'s defaults for the plant).
 fn plant_mpa(name: &str) -> Result<(Tf, EnvParams)> {
-    let (num, den) = thesis_tf(name).context("no such model")?;
+    anyhow::ensure!(thesis_tf(name).is_some(), "no such model");
     let env = plant_defaults(name).env;
-    Ok((Tf::new(&num, &den)?.scaled(env.output_gain), env))
+    Ok((linear_model(name, &env)?.0, env))
 }
 
-/// Discrete PIDF from `pidtune` (60° phase margin) on the MPa model, clamping anti-windup (as `cefas evaluate`).
+/// Discrete PIDF from `pidtune` (60° phase margin) on the MPa model, clamping anti-windup (`cefas evaluate`'s).
 pub fn pid_controller(g: &Tf, env: &EnvParams) -> Result<(cefas_control::DiscretePid, String)> {
-    let tuned = cefas_control::pidtune(g, PidType::PIDF, &TuneOptions::default())?;
-    let p = cefas_control::DiscretePidParams::new(tuned.gains, env.sample_time)
-        .limits(env.u_min, env.u_max)
-        .anti_windup(cefas_control::AntiWindup::Clamping);
-    let k = &tuned.gains;
+    let (pid, k) = tuned_pid(g, env)?;
     Ok((
-        cefas_control::DiscretePid::new(p)?,
+        pid,
         format!(
             "pidtune PIDF: Kp {:.3e}, Ki {:.3e}, Kd {:.3e}, Tf {:.3e}",
             k.kp, k.ki, k.kd, k.tf
