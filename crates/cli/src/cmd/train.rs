@@ -27,9 +27,8 @@ use std::time::Instant;
 use anyhow::Context;
 use cefas_lti::{convert::tf2ss, Plant, SsPlant, Tf};
 use cefas_rl::env::BoxedPlant;
-use cefas_rl::evaluate::{metrics, references, rollout, summarize, Summary};
+use cefas_rl::evaluate::{summarize, Summary};
 use cefas_rl::{DdpgParams, EnvParams, RunOptions, StopReason, ThesisEnv, ThesisEvaluator, TrainParams, Trainer};
-use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
@@ -181,13 +180,7 @@ pub fn evaluate_policy(
     n: usize,
     seed: u64,
 ) -> anyhow::Result<(Vec<cefas_rl::Metrics>, Summary)> {
-    let mut e = ThesisEnv::new(build_plant(plant)?, env.clone())?;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let refs = references(env, n, &mut rng);
-    let mut ms = Vec::with_capacity(n);
-    for r in refs {
-        ms.push(metrics(&rollout(&mut e, policy, r)?));
-    }
+    let ms = ThesisEvaluator::new(build_plant(plant)?, env.clone(), n, seed)?.metrics(policy)?;
     let s = summarize(&ms);
     Ok((ms, s))
 }
