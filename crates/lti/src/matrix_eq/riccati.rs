@@ -20,8 +20,8 @@
 // Dense numerical kernels index several arrays with the same loop variable.
 #![allow(clippy::needless_range_loop)]
 
-use super::schur::{ordered_schur, real_schur};
-use super::sylvester::SchurFactor;
+use super::schur::{eig_of_blocks, ordered_schur, real_schur, Sq};
+use super::sylvester::{SchurFactor, SquareQr};
 use crate::error::{LtiError, Result};
 use crate::linalg::{self, Mat};
 use crate::C64;
@@ -207,46 +207,54 @@ pub fn care(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
     check_square("R", r, m)?;
     let q = sym_checked("Q", q)?;
     let r = check_r_pd(r)?;
-    let s = match s {
-        Some(s) => {
-            if s.nrows() != n || s.ncols() != m {
-                return Err(LtiError::dim(
-                    "S",
-                    format!("{n}x{m}"),
-                    format!("{}x{}", s.nrows(), s.ncols()),
-                ));
-            }
-            check_fin("S", s)?;
-            s.clone()
+    if let Some(s) = s {
+        if s.nrows() != n || s.ncols() != m {
+            return Err(LtiError::dim(
+                "S",
+                format!("{n}x{m}"),
+                format!("{}x{}", s.nrows(), s.ncols()),
+            ));
         }
-        None => Mat::zeros(n, m),
-    };
-    // R^-1 B^T and R^-1 S^T by Cholesky-free symmetric solves (R is positive definite)
+        check_fin("S", s)?;
+    }
+    // R^-1 B^T (and R^-1 S^T) by LU solves (R is positive definite)
     let rinv_bt = linalg::solve(&r, &linalg::transpose(b))?;
-    let rinv_st = linalg::solve(&r, &linalg::transpose(&s))?;
-    let f = a - b * &rinv_st;
     let g = linalg::symmetrize(&(b * &rinv_bt));
-    let qs = linalg::symmetrize(&(&q - &s * &rinv_st));
     let quad = Quad::Factor { b, rinv_bt: &rinv_bt };
-    let (x, steps, closed_loop_poles) = care_core(&f, &g, &qs, Some((a, b)), &quad)?;
+    let Some(s) = s else {
+        // no cross term: F = A, Qs = Q, and the core's residual is that of the original equation
+        let core = care_core(a, &g, &q, Some((a, b)), &quad)?;
+        return Ok(RiccatiSolution {
+            gain: &rinv_bt * &core.x,
+            x: core.x,
+            closed_loop_poles: core.poles,
+            residual: core.residual,
+            residual_abs: core.residual_abs,
+            condition: core.condition,
+            refinement_steps: core.steps,
+        });
+    };
+    let rinv_st = linalg::solve(&r, &linalg::transpose(s))?;
+    let f = a - b * &rinv_st;
+    let qs = linalg::symmetrize(&(&q - s * &rinv_st));
+    let core = care_core(&f, &g, &qs, Some((a, b)), &quad)?;
+    let x = core.x;
     let gain = &rinv_bt * &x + &rinv_st;
-    let acl = a - b * &gain;
     // residual in the original form
-    let xb_s = &x * b + &s;
+    let xb_s = &x * b + s;
     let atx = linalg::transpose(a) * &x;
     let quad = &xb_s * &gain;
     let res = linalg::symmetrize(&(&atx + linalg::transpose(&atx) - &quad + &q));
     let abs = fro(&res);
     let denom = fro(&q) + 2.0 * fro(&atx) + fro(&quad);
-    let condition = care_condition(&acl, &f, &g, &qs, &x);
     Ok(RiccatiSolution {
-        closed_loop_poles,
+        closed_loop_poles: core.poles,
         x,
         gain,
         residual: if denom > 0.0 { abs / denom } else { abs },
         residual_abs: abs,
-        condition,
-        refinement_steps: steps,
+        condition: core.condition,
+        refinement_steps: core.steps,
     })
 }
 
@@ -259,19 +267,15 @@ pub fn care_g(a: &Mat, g: &Mat, q: &Mat) -> Result<RiccatiSolution> {
     check_square("Q", q, n)?;
     let g = sym_checked("G", g)?;
     let q = sym_checked("Q", q)?;
-    let (x, steps, closed_loop_poles) = care_core(a, &g, &q, None, &Quad::G(&g))?;
-    let gain = &g * &x;
-    let acl = a - &gain;
-    let (res, rel) = care_residual(a, &Quad::G(&g), &q, &x);
-    let condition = care_condition(&acl, a, &g, &q, &x);
+    let core = care_core(a, &g, &q, None, &Quad::G(&g))?;
     Ok(RiccatiSolution {
-        closed_loop_poles,
-        x,
-        gain,
-        residual: rel,
-        residual_abs: fro(&res),
-        condition,
-        refinement_steps: steps,
+        gain: &g * &core.x,
+        x: core.x,
+        closed_loop_poles: core.poles,
+        residual: core.residual,
+        residual_abs: core.residual_abs,
+        condition: core.condition,
+        refinement_steps: core.steps,
     })
 }
 
@@ -280,14 +284,52 @@ fn refine_tol(n: usize) -> f64 {
     f64::EPSILON * (n as f64).max(4.0)
 }
 
-/// The stabilizing solution `X` of `F^T X + X F - X G X + Q = 0`, the Newton steps taken, and the eigenvalues of
-/// the closed loop `F - G X` (which equals `A - B K` of the original problem, cross term included).
-fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -> Result<(Mat, usize, Vec<C64>)> {
-    let n = f.nrows();
-    if n == 0 {
-        return Ok((Mat::zeros(0, 0), 0, vec![]));
+/// The closed-loop eigenvalues of `acl` and the real Schur factor of `acl^T` (reused by the condition estimate);
+/// the factor is `None` (and faer's eigensolver answers) only when the Schur iteration fails.
+fn closed_loop_spectrum(acl: &Mat) -> Result<(Vec<C64>, Option<SchurFactor>)> {
+    match SchurFactor::new(&linalg::transpose(acl)) {
+        Ok(fac) => Ok((eig_of_blocks(&fac.t), Some(fac))),
+        Err(_) => Ok((linalg::eigenvalues(acl)?, None)),
     }
-    let d = symplectic_balance(f, g, q);
+}
+
+/// What [`care_core`] finds.
+struct CareCore {
+    /// The stabilizing solution.
+    x: Mat,
+    /// Newton steps taken.
+    steps: usize,
+    /// Eigenvalues of `F - G X`.
+    poles: Vec<C64>,
+    /// Condition estimate of the balanced equation.
+    condition: f64,
+    /// `||F^T X + X F - X G X + Q||_F` and its relative size (see [`care_residual`]).
+    residual_abs: f64,
+    residual: f64,
+}
+
+/// The symplectically scaled Hamiltonian's ordered Schur form and what the CARE needs of it.
+struct SchurStep {
+    /// The scaling `D` (`F_b = D^-1 F D`, `G_b = D^-1 G D^-1`, `Q_b = D Q D`, `X_b = D X D`).
+    d: Vec<f64>,
+    fb: Mat,
+    gb: Mat,
+    qb: Mat,
+    sch: super::schur::RealSchur,
+    /// Eigenvalues in the open left half plane.
+    k: usize,
+    /// Smallest `|Re lambda|` and its eigenvalue.
+    dist: f64,
+    closest: C64,
+    /// Distance to the axis below which an eigenvalue counts as on it.
+    axis_tol: f64,
+    u11: Mat,
+    u21: Mat,
+    qr: SquareQr,
+}
+
+fn schur_step(f: &Mat, g: &Mat, q: &Mat, d: Vec<f64>) -> Result<SchurStep> {
+    let n = f.nrows();
     let fb = Mat::from_fn(n, n, |i, j| f[(i, j)] * d[j] / d[i]);
     let gb = Mat::from_fn(n, n, |i, j| g[(i, j)] / (d[i] * d[j]));
     let qb = Mat::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
@@ -299,59 +341,214 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
     });
     let hn = fro(&h);
     let (sch, k) = ordered_schur(&h, |l| l.re < 0.0)?;
-    let ev = sch.eigenvalues();
-    let (dist, closest) = ev
-        .iter()
-        .map(|l| (l.re.abs(), *l))
-        .fold(
-            (f64::INFINITY, C64::new(0.0, 0.0)),
-            |acc, v| if v.0 < acc.0 { v } else { acc },
-        );
+    let (dist, closest) =
+        sch.eigenvalues()
+            .iter()
+            .map(|l| (l.re.abs(), *l))
+            .fold(
+                (f64::INFINITY, C64::new(0.0, 0.0)),
+                |acc, v| if v.0 < acc.0 { v } else { acc },
+            );
     let axis_tol = 1e2 * f64::EPSILON * hn.max(1.0) * (n as f64).sqrt();
+    let u11 = linalg::sub(&sch.z, 0, n, 0, n);
+    let u21 = linalg::sub(&sch.z, n, 2 * n, 0, n);
+    // U11 is a block of an orthogonal matrix (||U11||_2 <= 1); its QR factorization gives X = U21 U11^-1 and the
+    // 1-norm condition of R (that of U11 within a factor n), which decides whether the stable invariant subspace
+    // is a graph (X exists)
+    let qr = SquareQr::new(&u11);
+    Ok(SchurStep {
+        d,
+        fb,
+        gb,
+        qb,
+        sch,
+        k,
+        dist,
+        closest,
+        axis_tol,
+        u11,
+        u21,
+        qr,
+    })
+}
+
+/// The stabilizing solution `X` of `F^T X + X F - X G X + Q = 0`, the Newton steps taken, the eigenvalues of
+/// the closed loop `F - G X` (which equals `A - B K` of the original problem, cross term included) and the
+/// condition estimate of the equation after the symplectic balancing.
+fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -> Result<CareCore> {
+    let n = f.nrows();
+    if n == 0 {
+        return Ok(CareCore {
+            x: Mat::zeros(0, 0),
+            steps: 0,
+            poles: vec![],
+            condition: 1.0,
+            residual_abs: 0.0,
+            residual: 0.0,
+        });
+    }
+    let mut st = schur_step(f, g, q, symplectic_balance(f, g, q))?;
+    if st.k == n && (f64::EPSILON * 10.0..=1e-3).contains(&st.qr.rcond) {
+        // U11 is ill conditioned: cond(U11)^2 is about 1 + ||Xb||^2, so rescale to unit diagonal of the balanced
+        // solution, `d_i <- d_i / sqrt(Xb_ii)` (powers of two), and solve again; keep the better of the two
+        let xb = st.qr.solve_right(&st.u21);
+        let dmax = (0..n).map(|i| xb[(i, i)].abs()).fold(0.0, f64::max);
+        let d2: Vec<f64> = (0..n)
+            .map(|i| {
+                let v = xb[(i, i)].abs();
+                if v.is_finite() && v > f64::EPSILON * dmax {
+                    st.d[i] * (-0.5 * v.log2()).round().exp2()
+                } else {
+                    st.d[i]
+                }
+            })
+            .collect();
+        let mut st2 = schur_step(f, g, q, d2)?;
+        if st2.k == n && st2.qr.rcond > st.qr.rcond {
+            // the distance of the spectrum to the axis is judged on the balanced Hamiltonian (the rescaled one
+            // can have a much larger norm)
+            (st2.dist, st2.closest, st2.axis_tol) = (st.dist, st.closest, st.axis_tol);
+            st = st2;
+        }
+    }
+    let SchurStep {
+        d,
+        fb,
+        gb,
+        qb,
+        sch,
+        k,
+        dist,
+        closest,
+        axis_tol,
+        u11,
+        u21,
+        qr,
+    } = st;
     if k != n {
         return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
     }
-    let u11 = linalg::sub(&sch.z, 0, n, 0, n);
-    let u21 = linalg::sub(&sch.z, n, 2 * n, 0, n);
-    let rc = linalg::rcond(&u11)?;
-    if rc < f64::EPSILON * 10.0 {
+    if qr.rcond < f64::EPSILON * 10.0 {
         return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
     }
-    let xb = linalg::solve_right(&u11, &u21)?;
+    // Well-conditioned U11 (the usual case): X from the QR, and the refinement below works in the balanced
+    // coordinates, where the closed loop's Schur factor comes from the QR. Otherwise X from an LU solve and the
+    // refinement in the original coordinates, each factor computed.
+    let well = qr.rcond > 1e-3;
+    let xb = if well {
+        qr.solve_right(&u21)
+    } else {
+        linalg::solve_right(&u11, &u21)?
+    };
     // undo the balancing: Xb = D X D
     let mut x = Mat::from_fn(n, n, |i, j| xb[(i, j)] / (d[i] * d[j]));
     x = linalg::symmetrize(&x);
-    // Kleinman/Newton refinement
+    // The closed loop in the refinement coordinates `E` (`D` or `I`), `M = E^-1 Acl E`; for `E = D` it is
+    // `U11 T11 U11^-1`, with the spectrum of T11 and the real Schur factor from the QR of U11 (no second QR
+    // iteration).
+    let e: Vec<f64> = if well { d.clone() } else { vec![1.0; n] };
+    let balanced = |acl: &Mat| Mat::from_fn(n, n, |i, j| acl[(i, j)] * e[j] / e[i]);
+    let t11 = Sq::from_mat(&linalg::sub(&sch.t, 0, n, 0, n));
+    let mut acl_b = balanced(&(f - quad.gx(&x)));
+    // The factor must be a real Schur factorization of the closed loop of the computed X to the backward accuracy
+    // of an eigensolver, `||M^T - U T U^T|| <= 1e3 eps ||M||`: that fails when U11 is ill conditioned or the
+    // Hamiltonian is defective (eigenvalues on the axis perturbed by sqrt(eps)), and the factor is then computed.
+    let be_tol = |m: &Mat| 1e3 * f64::EPSILON * fro(m).max(f64::MIN_POSITIVE);
+    let mut fac = well
+        .then(|| SchurFactor::from_invariant_subspace(&qr, &t11))
+        .filter(|fac| fro(&(linalg::transpose(&acl_b) - fac.reconstruct())) <= be_tol(&acl_b));
+    let mut cl = match &fac {
+        Some(fac) => eig_of_blocks(&fac.t),
+        None => {
+            let (cl, computed) = closed_loop_spectrum(&acl_b)?;
+            fac = computed;
+            cl
+        }
+    };
+    // Kleinman/Newton refinement. Each step solves `Acl^T Dx + Dx Acl = -Res(X)`, in the balanced coordinates
+    // `M^T (D Dx D) + (D Dx D) M = -D Res D`, on the real Schur factor of `M^T`, which the condition estimate needs
+    // anyway. One step is taken whenever the residual is above a few ulps (it typically gains one to two digits
+    // over the Schur solution); further steps while it is above `refine_tol` and still decreasing. While the
+    // corrections together move `M` by less than the backward error of an eigensolver (`1e3 eps ||M||`) the factor
+    // is kept (chord steps, and the spectrum is that of the refined `X` to the same accuracy); past that it is
+    // recomputed.
     let (mut res, mut rel) = care_residual(f, quad, q, &x);
     let mut steps = 0;
     let tol = refine_tol(n);
-    while rel > tol && steps < 30 {
-        let acl = f - quad.gx(&x);
-        let fac = SchurFactor::new(&linalg::transpose(&acl))?;
-        let (delta, _) = fac.lyap(&linalg::scale(&res, -1.0));
+    let mut drift = 0.0;
+    // Far from the solution (relative residual above sqrt(eps), an inaccurate Schur solution of an ill-conditioned
+    // problem) Newton need not decrease the residual at every step: up to three steps in a row may increase it,
+    // and the best iterate is kept.
+    let far = f64::EPSILON.sqrt();
+    let mut best: Option<(Mat, Mat, f64)> = None;
+    let mut worse_in_row = 0;
+    while (rel > tol || steps == 0 && rel > 2.0 * f64::EPSILON) && steps < 30 {
+        let Some(factor) = fac.as_ref() else { break };
+        let rhs = Mat::from_fn(n, n, |i, j| -res[(i, j)] * e[i] * e[j]);
+        let (yb, _) = factor.lyap(&rhs);
+        let delta = Mat::from_fn(n, n, |i, j| yb[(i, j)] / (e[i] * e[j]));
         let xn = linalg::symmetrize(&(&x + &delta));
         let (rn, reln) = care_residual(f, quad, q, &xn);
-        if reln >= rel || reln.is_nan() {
+        if !reln.is_finite() {
             break;
         }
+        if reln >= rel {
+            if rel <= far || worse_in_row >= 3 {
+                break;
+            }
+            worse_in_row += 1;
+            if best.as_ref().is_none_or(|b| rel < b.2) {
+                best = Some((x.clone(), res.clone(), rel));
+            }
+        } else {
+            worse_in_row = 0;
+        }
         steps += 1;
-        // stop when the decrease stalls (rounding level reached)
-        let stalled = reln > 0.9 * rel;
+        // stop when the decrease stalls at rounding level
+        let stalled = reln > 0.9 * rel && reln < far;
+        drift += fro(&balanced(&quad.gx(&delta)));
         x = xn;
         res = rn;
         rel = reln;
+        if best.as_ref().is_some_and(|b| rel < b.2) {
+            best = None;
+        }
+        acl_b = balanced(&(f - quad.gx(&x)));
+        if drift > be_tol(&acl_b) {
+            (cl, fac) = closed_loop_spectrum(&acl_b)?;
+            drift = 0.0;
+        }
         if stalled {
             break;
         }
     }
-    // final check: the closed loop must be stable
-    let acl = f - quad.gx(&x);
-    let cl = linalg::eigenvalues(&acl)?;
+    if let Some((bx, bres, brel)) = best.filter(|b| b.2 < rel) {
+        (x, res, rel) = (bx, bres, brel);
+        (cl, fac) = closed_loop_spectrum(&balanced(&(f - quad.gx(&x))))?;
+    }
+    // final check: the closed loop must be stable, with no eigenvalue within rounding of the axis (an
+    // uncontrollable mode on the axis stays there whatever X)
     let worst = cl.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-    if worst >= 0.0 || dist <= axis_tol && worst > -axis_tol {
+    let cl_tol = 1e2 * f64::EPSILON * fro(&acl_b);
+    if worst >= -cl_tol || dist <= axis_tol && worst > -axis_tol {
         return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
     }
-    Ok((x, steps, cl))
+    // condition of the equation in the refinement coordinates (`F_E = E^-1 F E`, `G_E = E^-1 G E^-1`,
+    // `Q_E = E Q E`, `X_E = E X E`)
+    let condition = if well {
+        let xbal = Mat::from_fn(n, n, |i, j| x[(i, j)] * d[i] * d[j]);
+        care_condition(fac.as_ref(), &fb, &gb, &qb, &xbal)
+    } else {
+        care_condition(fac.as_ref(), f, g, q, &x)
+    };
+    Ok(CareCore {
+        x,
+        steps,
+        poles: cl,
+        condition,
+        residual_abs: fro(&res),
+        residual: rel,
+    })
 }
 
 /// Smallest singular value of a complex matrix.
@@ -451,34 +648,49 @@ fn diagnose_care(
     }
 }
 
-/// Estimates `1 / ||Omega^-1||_F` for `Omega(Y) = Acl^T Y + Y Acl` by inverse iteration on symmetric matrices.
+/// Estimates `1 / ||Omega^-1||_F` for `Omega(Y) = Acl^T Y + Y Acl` (`Acl^T Y Acl - Y` when `discrete`) by two
+/// steps of power iteration of `Omega^-1` on symmetric matrices. The iteration runs in the Schur basis of the
+/// factor, where the operator is quasi-triangular and has the same norm.
 fn sep_estimate(fac: &SchurFactor, n: usize, discrete: bool) -> f64 {
-    let mut y = Mat::from_fn(n, n, |i, j| 1.0 / (i + j + 1) as f64 + if i == j { 1.0 } else { 0.0 });
-    let mut nrm = fro(&y);
-    y = linalg::scale(&y, 1.0 / nrm);
+    let mut y: Vec<f64> = (0..n * n)
+        .map(|k| {
+            let (i, j) = (k % n, k / n);
+            1.0 / (i + j + 1) as f64 + if i == j { 1.0 } else { 0.0 }
+        })
+        .collect();
+    let norm = |y: &[f64]| y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut nrm = norm(&y);
+    y.iter_mut().for_each(|v| *v /= nrm);
     let mut est = 0.0f64;
-    for _ in 0..3 {
-        let (z, _) = if discrete { fac.stein(&y) } else { fac.lyap(&y) };
-        let z = linalg::symmetrize(&z);
-        nrm = fro(&z);
+    for _ in 0..2 {
+        fac.solve_schur_basis(&mut y, discrete);
+        for j in 0..n {
+            for i in 0..j {
+                let s = 0.5 * (y[j * n + i] + y[i * n + j]);
+                y[j * n + i] = s;
+                y[i * n + j] = s;
+            }
+        }
+        nrm = norm(&y);
         if !nrm.is_finite() || nrm == 0.0 {
             return 0.0;
         }
         est = est.max(nrm);
-        y = linalg::scale(&z, 1.0 / nrm);
+        y.iter_mut().for_each(|v| *v /= nrm);
     }
     1.0 / est
 }
 
-fn care_condition(acl: &Mat, f: &Mat, g: &Mat, q: &Mat, x: &Mat) -> f64 {
-    let n = acl.nrows();
+/// Condition estimate of the CARE from the Schur factor of `Acl^T` (`None`: the factor could not be computed).
+fn care_condition(acl_t: Option<&SchurFactor>, f: &Mat, g: &Mat, q: &Mat, x: &Mat) -> f64 {
+    let n = f.nrows();
     if n == 0 {
         return 1.0;
     }
-    let Ok(fac) = SchurFactor::new(&linalg::transpose(acl)) else {
+    let Some(fac) = acl_t else {
         return f64::INFINITY;
     };
-    let sep = sep_estimate(&fac, n, false);
+    let sep = sep_estimate(fac, n, false);
     let xn = fro(x).max(f64::MIN_POSITIVE);
     (fro(q) + 2.0 * fro(f) * xn + fro(g) * xn * xn) / (xn * sep)
 }
@@ -536,7 +748,7 @@ pub fn dare(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
     let (x, steps) = dare_refine(a, b, &q, &r, &s, x0)?;
     let (res, rel, gain) = dare_residual(a, b, &q, &r, &s, &x)?;
     let acl = a - b * &gain;
-    let cl = linalg::eigenvalues(&acl)?;
+    let (cl, acl_factor) = closed_loop_spectrum(&acl)?;
     let worst = cl.iter().map(|l| l.norm()).fold(0.0, f64::max);
     if worst >= 1.0 {
         return Err(diagnose_dare(
@@ -550,7 +762,7 @@ pub fn dare(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
             Some(worst),
         ));
     }
-    let condition = dare_condition(&acl, a, b, &q, &r, &x);
+    let condition = dare_condition(acl_factor.as_ref(), a, b, &q, &r, &x);
     Ok(RiccatiSolution {
         x,
         gain,
@@ -702,12 +914,13 @@ fn dare_refine(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: &Mat, x0: Mat) -> Result<(
     Ok((x, steps))
 }
 
-fn dare_condition(acl: &Mat, a: &Mat, b: &Mat, q: &Mat, r: &Mat, x: &Mat) -> f64 {
-    let n = acl.nrows();
-    let Ok(fac) = SchurFactor::new(&linalg::transpose(acl)) else {
+/// Condition estimate of the DARE from the Schur factor of `Acl^T` (`None`: the factor could not be computed).
+fn dare_condition(acl_t: Option<&SchurFactor>, a: &Mat, b: &Mat, q: &Mat, r: &Mat, x: &Mat) -> f64 {
+    let n = a.nrows();
+    let Some(fac) = acl_t else {
         return f64::INFINITY;
     };
-    let sep = sep_estimate(&fac, n, true);
+    let sep = sep_estimate(fac, n, true);
     let xn = fro(x).max(f64::MIN_POSITIVE);
     // G = B (R + B^T X B)^-1 B^T as the quadratic coefficient
     let w = r + linalg::transpose(b) * x * b;

@@ -121,20 +121,48 @@ pub(crate) fn schur_sq(a: &Mat) -> Result<(Sq, Sq)> {
         });
     }
     let mut z = Sq::eye(n);
-    hessenberg(&mut h, &mut z);
-    francis(&mut h, &mut z)?;
+    // runtime dispatch to the widest SIMD level the CPU has (the kernels are inlined into it and auto-vectorized)
+    pulp::Arch::new().dispatch(SchurKernel { h: &mut h, z: &mut z })?;
     Ok((h, z))
+}
+
+/// Hessenberg reduction and Francis QR as one [`pulp::WithSimd`] operation, so that both are compiled for (and
+/// auto-vectorized at) the SIMD level that `pulp` selects at run time.
+struct SchurKernel<'a> {
+    h: &'a mut Sq,
+    z: &'a mut Sq,
+}
+
+impl pulp::WithSimd for SchurKernel<'_> {
+    type Output = Result<()>;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Result<()> {
+        hessenberg(self.h, self.z);
+        francis(self.h, self.z)
+    }
+}
+
+/// `sqrt(a^2 + b^2)`: the plain formula where it cannot overflow or underflow (libm's `hypot` costs several
+/// times more and sits in the innermost loop of the QR sweep), `hypot` otherwise.
+#[inline(always)]
+pub(crate) fn norm2(a: f64, b: f64) -> f64 {
+    let big = a.abs().max(b.abs());
+    if big < 1e150 && big > 1e-150 {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
+    }
 }
 
 /// Householder vector: for `x = [alpha, rest]`, returns `(beta, tau)` and overwrites `rest` with `v[1..]`
 /// (`v[0] = 1`) so that `(I - tau v v^T) x = [beta, 0..]`.
-#[inline]
-fn larfg(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
+#[inline(always)]
+pub(crate) fn larfg(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
     let xn = rest.iter().map(|v| v * v).sum::<f64>().sqrt();
     if xn == 0.0 {
         return (alpha, 0.0);
     }
-    let beta = -alpha.signum() * alpha.hypot(xn);
+    let beta = -alpha.signum() * norm2(alpha, xn);
     let tau = (beta - alpha) / beta;
     let s = 1.0 / (alpha - beta);
     for v in rest.iter_mut() {
@@ -143,6 +171,30 @@ fn larfg(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
     (beta, tau)
 }
 
+/// [`larfg`] for the reflectors of length 2 or 3 of the QR sweep, whose computation is on the sweep's critical
+/// path: one square root and one division (`r = 1 / (beta (alpha - beta))`, then `1 / (alpha - beta) = beta r`
+/// and `tau = -(alpha - beta)^2 r`) where no intermediate can overflow or underflow; [`larfg`] otherwise.
+#[inline(always)]
+fn larfg_short(alpha: f64, rest: &mut [f64]) -> (f64, f64) {
+    let ss: f64 = rest.iter().map(|v| v * v).sum();
+    let big = rest.iter().fold(alpha.abs(), |m, v| m.max(v.abs()));
+    if !(1e-140..=1e140).contains(&big) {
+        return larfg(alpha, rest);
+    }
+    if ss == 0.0 {
+        return (alpha, 0.0);
+    }
+    let beta = -alpha.signum() * (alpha * alpha + ss).sqrt();
+    let d = alpha - beta;
+    let r = 1.0 / (beta * d);
+    let s = beta * r;
+    for v in rest.iter_mut() {
+        *v *= s;
+    }
+    (beta, -d * d * r)
+}
+
+#[inline(always)]
 fn hessenberg(h: &mut Sq, z: &mut Sq) {
     let n = h.n;
     if n < 3 {
@@ -180,7 +232,8 @@ fn hessenberg(h: &mut Sq, z: &mut Sq) {
 }
 
 /// `M[0..rows, c0..c0+len] -= tau (M v) v^T` on a column-major buffer with leading dimension `ld`.
-fn right_reflect(d: &mut [f64], ld: usize, rows: usize, c0: usize, v: &[f64], tau: f64, w: &mut [f64]) {
+#[inline(always)]
+pub(crate) fn right_reflect(d: &mut [f64], ld: usize, rows: usize, c0: usize, v: &[f64], tau: f64, w: &mut [f64]) {
     let w = &mut w[..rows];
     w.iter_mut().for_each(|x| *x = 0.0);
     for (l, vl) in v.iter().enumerate() {
@@ -199,7 +252,7 @@ fn right_reflect(d: &mut [f64], ld: usize, rows: usize, c0: usize, v: &[f64], ta
 }
 
 /// Plane rotation of rows `i1`, `i2` over columns `c0..c1`: `x' = c x + s y`, `y' = c y - s x`.
-#[inline]
+#[inline(always)]
 fn rot_rows(h: &mut Sq, i1: usize, i2: usize, c0: usize, c1: usize, c: f64, s: f64) {
     let n = h.n;
     for j in c0..c1 {
@@ -211,7 +264,7 @@ fn rot_rows(h: &mut Sq, i1: usize, i2: usize, c0: usize, c1: usize, c: f64, s: f
 }
 
 /// Plane rotation of columns `j1`, `j2` over rows `r0..r1`.
-#[inline]
+#[inline(always)]
 fn rot_cols(h: &mut Sq, j1: usize, j2: usize, r0: usize, r1: usize, c: f64, s: f64) {
     let n = h.n;
     for i in r0..r1 {
@@ -224,6 +277,7 @@ fn rot_cols(h: &mut Sq, j1: usize, j2: usize, r0: usize, r1: usize, c: f64, s: f
 
 /// Standardizes the 2x2 block `[[a, b], [c, d]]` (LAPACK `dlanv2`); returns the new block and `(cs, sn)` with
 /// `[[a, b], [c, d]] = [[cs, -sn], [sn, cs]] [[aa, bb], [cc, dd]] [[cs, sn], [-sn, cs]]`.
+#[inline(always)]
 fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> ([f64; 4], f64, f64) {
     let eps = f64::EPSILON;
     let (mut cs, mut sn);
@@ -304,6 +358,7 @@ fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> ([f64; 4], f64, f64)
 }
 
 /// Standardizes the 2x2 block at rows/columns `i, i+1` of `t`, updating the rest of `t` and `z`.
+#[inline(always)]
 fn standardize_block(t: &mut Sq, z: &mut Sq, i: usize) {
     let n = t.n;
     let (blk, cs, sn) = lanv2(t.g(i, i), t.g(i, i + 1), t.g(i + 1, i), t.g(i + 1, i + 1));
@@ -318,6 +373,7 @@ fn standardize_block(t: &mut Sq, z: &mut Sq, i: usize) {
     rot_cols(z, i, i + 1, 0, n, cs, sn);
 }
 
+#[inline(always)]
 fn francis(h: &mut Sq, z: &mut Sq) -> Result<()> {
     let n = h.n;
     if n == 0 {
@@ -466,7 +522,7 @@ fn francis(h: &mut Sq, z: &mut Sq) -> Result<()> {
                     }
                 }
                 let alpha = v[0];
-                let (beta, t1) = larfg(alpha, &mut v[1..nr]);
+                let (beta, t1) = larfg_short(alpha, &mut v[1..nr]);
                 v[0] = beta;
                 if k > m {
                     h.s(k, k - 1, beta);
@@ -483,22 +539,22 @@ fn francis(h: &mut Sq, z: &mut Sq) -> Result<()> {
                 if nr == 3 {
                     let v3 = v[2];
                     let t3 = t1 * v3;
-                    for j in k..n {
-                        let base = j * n;
-                        let sum = h.d[base + k] + v2 * h.d[base + k + 1] + v3 * h.d[base + k + 2];
-                        h.d[base + k] -= sum * t1;
-                        h.d[base + k + 1] -= sum * t2;
-                        h.d[base + k + 2] -= sum * t3;
+                    for col in h.d[k * n..].chunks_exact_mut(n) {
+                        let c = &mut col[k..k + 3];
+                        let sum = c[0] + v2 * c[1] + v3 * c[2];
+                        c[0] -= sum * t1;
+                        c[1] -= sum * t2;
+                        c[2] -= sum * t3;
                     }
                     let rmax = (k + 3).min(iu);
                     apply3_cols(&mut h.d, n, 0, rmax + 1, k, v2, v3, t1, t2, t3);
                     apply3_cols(&mut z.d, n, 0, n, k, v2, v3, t1, t2, t3);
                 } else {
-                    for j in k..n {
-                        let base = j * n;
-                        let sum = h.d[base + k] + v2 * h.d[base + k + 1];
-                        h.d[base + k] -= sum * t1;
-                        h.d[base + k + 1] -= sum * t2;
+                    for col in h.d[k * n..].chunks_exact_mut(n) {
+                        let c = &mut col[k..k + 2];
+                        let sum = c[0] + v2 * c[1];
+                        c[0] -= sum * t1;
+                        c[1] -= sum * t2;
                     }
                     apply2_cols(&mut h.d, n, 0, iu + 1, k, v2, t1, t2);
                     apply2_cols(&mut z.d, n, 0, n, k, v2, t1, t2);
@@ -521,7 +577,7 @@ fn francis(h: &mut Sq, z: &mut Sq) -> Result<()> {
 }
 
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn apply3_cols(d: &mut [f64], n: usize, r0: usize, r1: usize, k: usize, v2: f64, v3: f64, t1: f64, t2: f64, t3: f64) {
     let (a, rest) = d.split_at_mut((k + 1) * n);
     let (b, c) = rest.split_at_mut(n);
@@ -537,7 +593,7 @@ fn apply3_cols(d: &mut [f64], n: usize, r0: usize, r1: usize, k: usize, v2: f64,
 }
 
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn apply2_cols(d: &mut [f64], n: usize, r0: usize, r1: usize, k: usize, v2: f64, t1: f64, t2: f64) {
     let (a, b) = d.split_at_mut((k + 1) * n);
     let ca = &mut a[k * n + r0..k * n + r1];
@@ -599,31 +655,46 @@ fn block_eig(t: &Sq, k: usize) -> C64 {
 /// Solves a linear system of at most 4 unknowns (`m[r][c]`, right-hand side `b`) by Gaussian elimination with
 /// complete pivoting; pivots below `eps * max|m|` are perturbed as in LAPACK `dlasy2`. Returns the solution and
 /// whether a pivot was perturbed (the system is singular to working precision).
-pub(crate) fn tiny_solve(mut m: [[f64; 4]; 4], mut b: [f64; 4], nn: usize) -> ([f64; 4], bool) {
+pub(crate) fn tiny_solve(m: [[f64; 4]; 4], b: [f64; 4], nn: usize) -> ([f64; 4], bool) {
+    // monomorphized per size so that the loops unroll
+    match nn {
+        0 => ([0.0; 4], false),
+        1 => tiny_solve_n::<1>(m, b),
+        2 => tiny_solve_n::<2>(m, b),
+        3 => tiny_solve_n::<3>(m, b),
+        _ => tiny_solve_n::<4>(m, b),
+    }
+}
+
+#[inline(always)]
+fn tiny_solve_n<const NN: usize>(mut m: [[f64; 4]; 4], mut b: [f64; 4]) -> ([f64; 4], bool) {
     let mut cmax = 0.0f64;
-    for row in m.iter().take(nn) {
-        for v in row.iter().take(nn) {
+    for row in &m[..NN] {
+        for v in &row[..NN] {
             cmax = cmax.max(v.abs());
         }
     }
     let smin = (f64::EPSILON * cmax).max(f64::MIN_POSITIVE * 1e3);
     let mut perturbed = false;
     let mut perm = [0usize, 1, 2, 3];
-    for c in 0..nn {
-        let (mut pr, mut pc, mut best) = (c, c, -1.0);
-        for (r, row) in m.iter().enumerate().take(nn).skip(c) {
-            for (cc, v) in row.iter().enumerate().take(nn).skip(c) {
-                if v.abs() > best {
-                    best = v.abs();
-                    pr = r;
-                    pc = cc;
-                }
+    for c in 0..NN {
+        // complete pivoting: the largest remaining entry (selects rather than branches)
+        let (mut pr, mut pc, mut best) = (c, c, -1.0f64);
+        for r in c..NN {
+            for cc in c..NN {
+                let v = m[r][cc].abs();
+                let better = v > best;
+                best = if better { v } else { best };
+                pr = if better { r } else { pr };
+                pc = if better { cc } else { pc };
             }
         }
-        m.swap(c, pr);
-        b.swap(c, pr);
+        if pr != c {
+            m.swap(c, pr);
+            b.swap(c, pr);
+        }
         if pc != c {
-            for row in m.iter_mut() {
+            for row in &mut m[..NN] {
                 row.swap(c, pc);
             }
             perm.swap(c, pc);
@@ -632,24 +703,25 @@ pub(crate) fn tiny_solve(mut m: [[f64; 4]; 4], mut b: [f64; 4], nn: usize) -> ([
             m[c][c] = smin;
             perturbed = true;
         }
-        for r in c + 1..nn {
-            let f = m[r][c] / m[c][c];
-            for cc in c..nn {
+        let inv = 1.0 / m[c][c];
+        for r in c + 1..NN {
+            let f = m[r][c] * inv;
+            for cc in c + 1..NN {
                 m[r][cc] -= f * m[c][cc];
             }
             b[r] -= f * b[c];
         }
     }
     let mut y = [0.0f64; 4];
-    for c in (0..nn).rev() {
+    for c in (0..NN).rev() {
         let mut s = b[c];
-        for cc in c + 1..nn {
+        for cc in c + 1..NN {
             s -= m[c][cc] * y[cc];
         }
         y[c] = s / m[c][c];
     }
     let mut xv = [0.0f64; 4];
-    for c in 0..nn {
+    for c in 0..NN {
         xv[perm[c]] = y[c];
     }
     (xv, perturbed)

@@ -9,7 +9,7 @@
 // Dense numerical kernels index several arrays with the same loop variable.
 #![allow(clippy::needless_range_loop)]
 
-use super::schur::{block_size, schur_sq, tiny_solve, Sq};
+use super::schur::{block_size, larfg, right_reflect, schur_sq, tiny_solve, Sq};
 use crate::error::{LtiError, Result};
 use crate::linalg::{self, Mat};
 
@@ -70,6 +70,15 @@ fn flip_cols(c: &Rect) -> Rect {
     out
 }
 
+/// The 1x1 case of [`tiny_solve`]: `y = b / a`, with `a` perturbed to `max(eps |a|, 1e3 MIN_POSITIVE)` (flagged)
+/// when it is below that.
+#[inline(always)]
+fn scalar_solve(a: f64, b: f64) -> ([f64; 4], bool) {
+    let smin = (f64::EPSILON * a.abs()).max(f64::MIN_POSITIVE * 1e3);
+    let (a, perturbed) = if a.abs() < smin { (smin, true) } else { (a, false) };
+    ([b / a, 0.0, 0.0, 0.0], perturbed)
+}
+
 /// Solves `T Y + Y W = C` in place (`C` becomes `Y`); `T` (`m x m`) and `W` (`k x k`) upper quasi-triangular.
 /// Returns whether the operator was singular to working precision.
 pub(crate) fn trsyl(t: &Sq, w: &Sq, c: &mut Rect) -> bool {
@@ -92,22 +101,26 @@ pub(crate) fn trsyl(t: &Sq, w: &Sq, c: &mut Rect) -> bool {
             }
         }
         for &(ri, p) in tb.iter().rev() {
-            let nn = p * q;
-            let mut mm = [[0.0f64; 4]; 4];
-            let mut b = [0.0f64; 4];
-            for j in 0..q {
-                for i in 0..p {
-                    let r = i + p * j;
-                    b[r] = c.d[(cj + j) * m + ri + i];
-                    for k in 0..p {
-                        mm[r][k + p * j] += t.g(ri + i, ri + k);
-                    }
-                    for l in 0..q {
-                        mm[r][i + p * l] += w.g(cj + l, cj + j);
+            let (y, sing) = if p == 1 && q == 1 {
+                scalar_solve(t.g(ri, ri) + w.g(cj, cj), c.d[cj * m + ri])
+            } else {
+                let nn = p * q;
+                let mut mm = [[0.0f64; 4]; 4];
+                let mut b = [0.0f64; 4];
+                for j in 0..q {
+                    for i in 0..p {
+                        let r = i + p * j;
+                        b[r] = c.d[(cj + j) * m + ri + i];
+                        for k in 0..p {
+                            mm[r][k + p * j] += t.g(ri + i, ri + k);
+                        }
+                        for l in 0..q {
+                            mm[r][i + p * l] += w.g(cj + l, cj + j);
+                        }
                     }
                 }
-            }
-            let (y, sing) = tiny_solve(mm, b, nn);
+                tiny_solve(mm, b, nn)
+            };
             singular |= sing;
             for j in 0..q {
                 let col = (cj + j) * m;
@@ -169,23 +182,27 @@ pub(crate) fn trstein(t: &Sq, w: &Sq, c: &mut Rect) -> bool {
         }
         acc[..m * q].iter_mut().for_each(|v| *v = 0.0);
         for &(ri, p) in tb.iter().rev() {
-            let nn = p * q;
-            let mut mm = [[0.0f64; 4]; 4];
-            let mut b = [0.0f64; 4];
-            // (W_jj^T kron T_ii - I) vec Z = vec r ; unknown z(i, j) -> i + p j
-            for j in 0..q {
-                for i in 0..p {
-                    let r = i + p * j;
-                    b[r] = c.d[(cj + j) * m + ri + i] - tp[j * m + ri + i] - acc[j * m + ri + i];
-                    for l in 0..q {
-                        for k in 0..p {
-                            mm[r][k + p * l] += t.g(ri + i, ri + k) * w.g(cj + l, cj + j);
+            let (y, sing) = if p == 1 && q == 1 {
+                scalar_solve(t.g(ri, ri) * w.g(cj, cj) - 1.0, c.d[cj * m + ri] - tp[ri] - acc[ri])
+            } else {
+                let nn = p * q;
+                let mut mm = [[0.0f64; 4]; 4];
+                let mut b = [0.0f64; 4];
+                // (W_jj^T kron T_ii - I) vec Z = vec r ; unknown z(i, j) -> i + p j
+                for j in 0..q {
+                    for i in 0..p {
+                        let r = i + p * j;
+                        b[r] = c.d[(cj + j) * m + ri + i] - tp[j * m + ri + i] - acc[j * m + ri + i];
+                        for l in 0..q {
+                            for k in 0..p {
+                                mm[r][k + p * l] += t.g(ri + i, ri + k) * w.g(cj + l, cj + j);
+                            }
                         }
+                        mm[r][r] -= 1.0;
                     }
-                    mm[r][r] -= 1.0;
                 }
-            }
-            let (y, sing) = tiny_solve(mm, b, nn);
+                tiny_solve(mm, b, nn)
+            };
             singular |= sing;
             for j in 0..q {
                 for i in 0..p {
@@ -209,6 +226,77 @@ pub(crate) fn trstein(t: &Sq, w: &Sq, c: &mut Rect) -> bool {
     singular
 }
 
+/// Householder QR factorization `A = Q R` of a square matrix, with `R^-1` and the reciprocal 1-norm condition
+/// `1 / (||R||_1 ||R^-1||_1)` (`0` when `R` has a zero pivot).
+pub(crate) struct SquareQr {
+    pub q: Sq,
+    pub r: Sq,
+    pub r_inv: Sq,
+    pub rcond: f64,
+}
+
+impl SquareQr {
+    pub fn new(a: &Mat) -> Self {
+        let n = a.nrows();
+        let mut r = Sq::from_mat(a);
+        let mut q = Sq::eye(n);
+        let mut v = vec![0.0; n];
+        let mut w = vec![0.0; n];
+        for k in 0..n.saturating_sub(1) {
+            let m = n - k;
+            let alpha = r.g(k, k);
+            v[1..m].copy_from_slice(&r.d[k * n + k + 1..k * n + n]);
+            let (beta, tau) = larfg(alpha, &mut v[1..m]);
+            v[0] = 1.0;
+            if tau == 0.0 {
+                continue;
+            }
+            r.s(k, k, beta);
+            r.d[k * n + k + 1..k * n + n].iter_mut().for_each(|x| *x = 0.0);
+            for j in k + 1..n {
+                let col = &mut r.d[j * n + k..j * n + n];
+                let sdot: f64 = col.iter().zip(&v[..m]).map(|(a, b)| a * b).sum::<f64>() * tau;
+                for (c, vi) in col.iter_mut().zip(&v[..m]) {
+                    *c -= sdot * vi;
+                }
+            }
+            right_reflect(&mut q.d, n, n, k, &v[..m], tau, &mut w);
+        }
+        // R^-1 column by column (back substitution)
+        let mut r_inv = Sq::zeros(n);
+        let mut singular = false;
+        for j in 0..n {
+            for i in (0..=j).rev() {
+                let mut s = if i == j { 1.0 } else { 0.0 };
+                for k in i + 1..=j {
+                    s -= r.g(i, k) * r_inv.g(k, j);
+                }
+                let d = r.g(i, i);
+                if d == 0.0 {
+                    singular = true;
+                }
+                r_inv.s(i, j, s / d);
+            }
+        }
+        let norm1 = |m: &Sq| {
+            (0..n)
+                .map(|j| m.d[j * n..(j + 1) * n].iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let rc = 1.0 / (norm1(&r) * norm1(&r_inv));
+        let rcond = if singular || !rc.is_finite() { 0.0 } else { rc };
+        SquareQr { q, r, r_inv, rcond }
+    }
+
+    /// `B A^-1 = B R^-1 Q^T`.
+    pub fn solve_right(&self, b: &Mat) -> Mat {
+        let n = self.q.n;
+        let rinv = self.r_inv.to_mat();
+        let qt = Mat::from_fn(n, n, |i, j| self.q.g(j, i));
+        b * rinv * qt
+    }
+}
+
 /// A square matrix with its real Schur form, for repeated Lyapunov/Stein solves.
 pub(crate) struct SchurFactor {
     pub t: Sq,
@@ -223,6 +311,58 @@ impl SchurFactor {
         Ok(SchurFactor { t, u: u.to_mat(), w })
     }
 
+    /// The factor of `M^T` for `M = U11 T11 U11^-1`, where `[U11; U21]` spans an invariant subspace
+    /// `H [U11; U21] = [U11; U21] T11` with `T11` upper quasi-triangular, as the ordered Schur form of a Hamiltonian
+    /// gives them for the closed loop `M = F - G X`; `qr` is the QR factorization of `U11`. Then `M = Q S Q^T` with
+    /// `S = R T11 R^-1` upper quasi-triangular with the blocks of `T11`, so `M^T = (Q P) (P S^T P) (Q P)^T` (`P`
+    /// the order reversal) is a real Schur factorization obtained with `O(n^3)` triangular work instead of a
+    /// second QR iteration. `S` carries rounding of order `eps cond(U11) ||T11||`, so callers use it only when
+    /// `U11` is well conditioned.
+    pub fn from_invariant_subspace(qr: &SquareQr, t11: &Sq) -> Self {
+        let n = t11.n;
+        let (r, rinv) = (&qr.r, &qr.r_inv);
+        // P = R T11 (upper triangular times upper quasi-triangular)
+        let mut p = Sq::zeros(n);
+        for j in 0..n {
+            let hi = (j + 2).min(n);
+            for k in 0..hi {
+                let tk = t11.g(k, j);
+                if tk != 0.0 {
+                    for i in 0..=k {
+                        p.d[j * n + i] += r.g(i, k) * tk;
+                    }
+                }
+            }
+        }
+        // S = P R^-1; column j of S has rows 0..=j+1
+        let mut sm = Sq::zeros(n);
+        for j in 0..n {
+            for k in 0..=j {
+                let f = rinv.g(k, j);
+                if f != 0.0 {
+                    let hk = (k + 2).min(n);
+                    for i in 0..hk {
+                        sm.d[j * n + i] += p.d[k * n + i] * f;
+                    }
+                }
+            }
+        }
+        // exact zeros where T11 has 1x1 blocks
+        for j in 0..n.saturating_sub(1) {
+            if t11.g(j + 1, j) == 0.0 {
+                sm.s(j + 1, j, 0.0);
+            }
+        }
+        let t = flip_transpose(&sm);
+        let u = Mat::from_fn(n, n, |i, j| qr.q.g(i, n - 1 - j));
+        SchurFactor { t, u, w: sm }
+    }
+
+    /// `U T U^T`, the matrix factored.
+    pub fn reconstruct(&self) -> Mat {
+        &self.u * self.t.to_mat() * linalg::transpose(&self.u)
+    }
+
     /// Solves `A X + X A^T = C`.
     pub fn lyap(&self, c: &Mat) -> (Mat, bool) {
         let cc = linalg::transpose(&self.u) * c * &self.u;
@@ -230,6 +370,32 @@ impl SchurFactor {
         let sing = trsyl(&self.t, &self.w, &mut r);
         let y = flip_cols(&r).to_mat();
         (&self.u * &y * linalg::transpose(&self.u), sing)
+    }
+
+    /// Solves the Lyapunov (`discrete = false`: `T Y + Y T^T = C`) or Stein (`T Y T^T - Y = C`) equation of the
+    /// Schur factor in the Schur basis (`Y = U^T X U`, `C = U^T C_orig U`), in place on a column-major `n x n`
+    /// buffer. Orthogonal similarity keeps Frobenius norms and symmetry, so iterations that only need the
+    /// operator's norm (the condition estimates) run here without the four products of [`Self::lyap`].
+    /// Returns whether the operator was singular to working precision.
+    pub fn solve_schur_basis(&self, y: &mut [f64], discrete: bool) -> bool {
+        let n = self.t.n;
+        let mut r = Rect {
+            r: n,
+            c: n,
+            d: vec![0.0; n * n],
+        };
+        for j in 0..n {
+            r.d[j * n..(j + 1) * n].copy_from_slice(&y[(n - 1 - j) * n..(n - j) * n]);
+        }
+        let sing = if discrete {
+            trstein(&self.t, &self.w, &mut r)
+        } else {
+            trsyl(&self.t, &self.w, &mut r)
+        };
+        for j in 0..n {
+            y[(n - 1 - j) * n..(n - j) * n].copy_from_slice(&r.d[j * n..(j + 1) * n]);
+        }
+        sing
     }
 
     /// Solves `A X A^T - X = C`.
