@@ -156,11 +156,18 @@ fn hqr<const LD: usize, const SZ: usize>(h: &[f64], n: usize) -> Option<Vec<C64>
                     p = a[idx(k, k - 1)];
                     q = a[idx(k + 1, k - 1)];
                     r = if k != nn - 1 { a[idx(k + 2, k - 1)] } else { 0.0 };
-                    x = p.abs() + q.abs() + r.abs();
-                    if x != 0.0 {
-                        p /= x;
-                        q /= x;
-                        r /= x;
+                    // EISPACK scales (p, q, r) by x = |p| + |q| + |r| against overflow in the norm; that costs
+                    // three divisions on the sweep's critical path, so it is done only where the squares could
+                    // overflow or underflow
+                    let big = p.abs().max(q.abs()).max(r.abs());
+                    x = 1.0;
+                    if !(1e-140..=1e140).contains(&big) {
+                        x = p.abs() + q.abs() + r.abs();
+                        if x != 0.0 {
+                            p /= x;
+                            q /= x;
+                            r /= x;
+                        }
                     }
                 }
                 let s = (p * p + q * q + r * r).sqrt().copysign(p);
@@ -173,11 +180,13 @@ fn hqr<const LD: usize, const SZ: usize>(h: &[f64], n: usize) -> Option<Vec<C64>
                         a[idx(k, k - 1)] = -s * x;
                     }
                     p += s;
-                    x = p / s;
-                    y = q / s;
-                    let z = r / s;
-                    q /= p;
-                    r /= p;
+                    let inv_s = 1.0 / s;
+                    let inv_p = 1.0 / p;
+                    x = p * inv_s;
+                    y = q * inv_s;
+                    let z = r * inv_s;
+                    q *= inv_p;
+                    r *= inv_p;
                     for j in k..=nn {
                         let mut pp = a[idx(k, j)] + q * a[idx(k + 1, j)];
                         if k != nn - 1 {

@@ -131,9 +131,18 @@ pub fn norm_max(a: &Mat) -> f64 {
     m
 }
 
-/// Frobenius norm.
+/// Frobenius norm: the plain sum of squares where it neither overflows nor underflows (small matrices are
+/// dominated by call overhead otherwise), faer's scaled norm where it would.
 pub fn norm_fro(a: &Mat) -> f64 {
-    a.norm_l2()
+    let mut s = 0.0f64;
+    for j in 0..a.ncols() {
+        s += a.col_as_slice(j).iter().map(|v| v * v).sum::<f64>();
+    }
+    if s.is_finite() && (s > 1e-280 || s == 0.0 && a.norm_max() == 0.0) {
+        s.sqrt()
+    } else {
+        a.norm_l2()
+    }
 }
 
 /// 1-norm (largest absolute column sum).

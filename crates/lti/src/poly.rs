@@ -149,6 +149,42 @@ pub(crate) fn balance_flat(a: &mut [f64], n: usize) -> Vec<f64> {
     d
 }
 
+/// [`balance_flat`] for a companion matrix (first row and unit subdiagonal, row-major): a diagonal similarity
+/// keeps that sparsity, so each row and column sum has at most two terms (the first row's `n - 1`), and a sweep
+/// costs `O(n)` instead of `O(n^2)`. Same sums in the same order, so the same scaling as [`balance_flat`].
+fn balance_companion(a: &mut [f64], n: usize) {
+    let mut converged = false;
+    let mut sweeps = 0;
+    while !converged && sweeps < 100 {
+        converged = true;
+        sweeps += 1;
+        for i in 0..n {
+            let below = if i + 1 < n { a[(i + 1) * n + i].abs() } else { 0.0 };
+            let (c, r) = if i == 0 {
+                (below, a[1..n].iter().map(|v| v.abs()).sum::<f64>())
+            } else {
+                (a[i].abs() + below, a[i * n + i - 1].abs())
+            };
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            if let Some(f) = crate::balance::power_of_two_factor(c, r) {
+                converged = false;
+                // row i / f, column i * f (the diagonal entry a[0][0] is left as it is)
+                if i == 0 {
+                    a[1..n].iter_mut().for_each(|v| *v /= f);
+                } else {
+                    a[i * n + i - 1] /= f;
+                    a[i] *= f;
+                }
+                if i + 1 < n {
+                    a[(i + 1) * n + i] *= f;
+                }
+            }
+        }
+    }
+}
+
 /// Roots of a polynomial (descending coefficients). Leading zeros are ignored; trailing zeros give exact zero
 /// roots. Errors on non-finite coefficients.
 pub fn roots(p: &[f64]) -> Result<Vec<C64>> {
@@ -228,7 +264,7 @@ fn companion_roots(p: &[f64]) -> Result<Option<(Vec<f64>, Vec<C64>, Vec<C64>)>> 
     for i in 1..n {
         comp[i * n + i - 1] = 1.0;
     }
-    balance_flat(&mut comp, n);
+    balance_companion(&mut comp, n);
     // The balanced companion matrix is still upper Hessenberg: the Francis QR iteration applies directly;
     // the general solver is the fallback if it does not converge.
     let r = match crate::hqr::hessenberg_eigenvalues(&comp, n) {
@@ -347,4 +383,34 @@ pub fn validate(what: &str, p: &[f64]) -> Result<()> {
         return Err(LtiError::invalid(what, "polynomial has no coefficients"));
     }
     check_finite(what, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn companion_balancing_equals_the_dense_balancing() {
+        // coefficients spanning many decades, as the thesis' tf71 (1e-6 .. 1e15)
+        let polys: [&[f64]; 4] = [
+            &[1.0, 0.6, 0.28, 0.08, 0.02, 0.002, 9e-6, 1.5e-6],
+            &[1e-6, 3.0, 1e9, 2.0, 1e15],
+            &[2.0, -3.0, 0.5, 7.0, -1e-3, 4e4],
+            &[1.0, 0.0, 0.0, 1e-12],
+        ];
+        for p in polys {
+            let n = p.len() - 1;
+            let mut comp = vec![0.0; n * n];
+            for j in 0..n {
+                comp[j] = -p[j + 1] / p[0];
+            }
+            for i in 1..n {
+                comp[i * n + i - 1] = 1.0;
+            }
+            let mut dense = comp.clone();
+            balance_flat(&mut dense, n);
+            balance_companion(&mut comp, n);
+            assert_eq!(comp, dense, "{p:?}");
+        }
+    }
 }
