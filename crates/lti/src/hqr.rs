@@ -129,10 +129,10 @@ fn hqr<const LD: usize, const SZ: usize>(h: &[f64], n: usize) -> Option<Vec<C64>
                 p = (rr * ss - w) / a[idx(m + 1, m)] + a[idx(m, m + 1)];
                 q = a[idx(m + 1, m + 1)] - z - rr - ss;
                 r = a[idx(m + 2, m + 1)];
-                let s = p.abs() + q.abs() + r.abs();
-                p /= s;
-                q /= s;
-                r /= s;
+                let inv_s = 1.0 / (p.abs() + q.abs() + r.abs());
+                p *= inv_s;
+                q *= inv_s;
+                r *= inv_s;
                 if m == l {
                     break;
                 }

@@ -493,16 +493,17 @@ fn francis(h: &mut Sq, z: &mut Sq) -> Result<()> {
             let mut m = iu - 2;
             let mut v = [0.0f64; 3];
             loop {
-                let mut h21s = h.g(m + 1, m);
-                let mut s = (h.g(m, m) - rt2r).abs() + rt2i.abs() + h21s.abs();
-                h21s /= s;
-                v[0] = h21s * h.g(m, m + 1) + (h.g(m, m) - rt1r) * ((h.g(m, m) - rt2r) / s) - rt1i * (rt2i / s);
+                // (scalings by reciprocals: this search runs down the window every sweep)
+                let h21 = h.g(m + 1, m);
+                let inv_s = 1.0 / ((h.g(m, m) - rt2r).abs() + rt2i.abs() + h21.abs());
+                let h21s = h21 * inv_s;
+                v[0] = h21s * h.g(m, m + 1) + (h.g(m, m) - rt1r) * ((h.g(m, m) - rt2r) * inv_s) - rt1i * (rt2i * inv_s);
                 v[1] = h21s * (h.g(m, m) + h.g(m + 1, m + 1) - rt1r - rt2r);
                 v[2] = h21s * h.g(m + 2, m + 1);
-                s = v[0].abs() + v[1].abs() + v[2].abs();
-                v[0] /= s;
-                v[1] /= s;
-                v[2] /= s;
+                let inv_s = 1.0 / (v[0].abs() + v[1].abs() + v[2].abs());
+                v[0] *= inv_s;
+                v[1] *= inv_s;
+                v[2] *= inv_s;
                 if m == l {
                     break;
                 }
