@@ -10,6 +10,7 @@ prints the BLAS kernel threadpoolctl reports.)
 import os
 import statistics
 import time
+import timeit
 
 import numpy as np
 import scipy
@@ -57,6 +58,15 @@ def main():
             sla.solve_continuous_are(a, b, q, r)
             ts.append(time.perf_counter() - t0)
         print(f"n={n:4d}: median {statistics.median(ts) * 1e3:10.3f} ms over {reps}, residual {residual(a, b, q, r, x):.3e}")
+    # The floor under the n = 10 solve: LAPACK's real Schur form (dgees, no ordering) of the 20 x 20 Hamiltonian
+    # [[A, -B B^T], [-Q, -A^T]] that crates/lti/benches/care.rs times as schur_hamiltonian_n10.
+    from scipy.linalg import lapack
+    a, b, q, r = problem(10)
+    h = np.asfortranarray(np.block([[a, -b @ b.T], [-q, -a.T]]))
+    ts = timeit.repeat(lambda: lapack.dgees(lambda wr, wi: None, h, compute_v=1, sort_t=0, overwrite_a=0),
+                       number=2000, repeat=7)
+    per = sorted(t / 2000 for t in ts)
+    print(f"LAPACK dgees on the n=10 Hamiltonian (20 x 20): median {per[3] * 1e6:.1f} us, min {per[0] * 1e6:.1f} us")
 
 
 if __name__ == "__main__":

@@ -2,10 +2,11 @@
 //! deterministic matrices, n = 10, 50, 100, 200, m = max(1, n / 5), Q = I, R = I).
 //!
 //! Run: `cargo bench -p cefas-lti --bench care`; the residual of each solve is printed before timing
-//! (`||Res||_1 / max(1, ||X||_1)`, as the peer script prints for scipy).
+//! (`||Res||_1 / max(1, ||X||_1)`, as the peer script prints for scipy). `schur_hamiltonian_n10` times the real
+//! Schur form of the n = 10 problem's Hamiltonian, which the peer script times in LAPACK's `dgees`.
 
 use cefas_lti::linalg::{self, Mat};
-use cefas_lti::matrix_eq::care;
+use cefas_lti::matrix_eq::{care, real_schur};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 /// The problem generator shared with the peer script: a 64-bit LCG (Knuth's MMIX constants); entry `k` of the
@@ -65,6 +66,17 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The floor under the n = 10 solve: the real Schur form of its 20 x 20 Hamiltonian `[[A, -B B^T], [-I, -A^T]]`
+    // (no ordering), the same matrix `tools/peers/care_bench.py` hands to LAPACK's dgees.
+    let (a, b, _, _) = problem(10);
+    let g = &b * linalg::transpose(&b);
+    let h = Mat::from_fn(20, 20, |i, j| match (i < 10, j < 10) {
+        (true, true) => a[(i, j)],
+        (true, false) => -g[(i, j - 10)],
+        (false, true) => f64::from(i - 10 == j) * -1.0,
+        (false, false) => -a[(j - 10, i - 10)],
+    });
+    c.bench_function("schur_hamiltonian_n10", |bch| bch.iter(|| real_schur(&h).unwrap()));
 }
 
 criterion_group!(benches, bench);
