@@ -73,7 +73,7 @@ fn bench(c: &mut Criterion) {
     let h = Mat::from_fn(20, 20, |i, j| match (i < 10, j < 10) {
         (true, true) => a[(i, j)],
         (true, false) => -g[(i, j - 10)],
-        (false, true) => f64::from(i - 10 == j) * -1.0,
+        (false, true) => -f64::from(i - 10 == j),
         (false, false) => -a[(j - 10, i - 10)],
     });
     c.bench_function("schur_hamiltonian_n10", |bch| bch.iter(|| real_schur(&h).unwrap()));
