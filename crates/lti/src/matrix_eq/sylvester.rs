@@ -447,3 +447,68 @@ pub fn sylvester(a: &Mat, b: &Mat, c: &Mat) -> Result<Mat> {
     }
     Ok(&ua * r.to_mat() * linalg::transpose(&ub))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matrix_eq::schur::ordered_schur;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random(n: usize, rng: &mut ChaCha8Rng) -> Mat {
+        Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
+    }
+
+    #[test]
+    fn square_qr_factors_and_inverts() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [1usize, 2, 5, 12] {
+            let a = random(n, &mut rng);
+            let qr = SquareQr::new(&a);
+            let (q, r, ri) = (qr.q.to_mat(), qr.r.to_mat(), qr.r_inv.to_mat());
+            let scale = linalg::norm_fro(&a);
+            assert!(
+                linalg::norm_fro(&(&q * &r - &a)) < 1e-14 * scale * n as f64,
+                "n={n}: QR != A"
+            );
+            assert!(linalg::norm_fro(&(linalg::transpose(&q) * &q - linalg::eye(n))) < 1e-14 * n as f64);
+            assert!(linalg::norm_fro(&(&r * &ri - linalg::eye(n))) < 1e-12 * n as f64);
+            for j in 0..n {
+                for i in j + 1..n {
+                    assert_eq!(r[(i, j)], 0.0);
+                }
+            }
+            let x = random(n, &mut rng);
+            let sol = qr.solve_right(&x);
+            assert!(linalg::norm_fro(&(&sol * &a - &x)) < 1e-11 * linalg::norm_fro(&x));
+            assert!(qr.rcond > 0.0 && qr.rcond <= 1.0);
+        }
+        let singular = Mat::from_fn(3, 3, |i, _| i as f64);
+        assert!(SquareQr::new(&singular).rcond < 1e-15);
+    }
+
+    #[test]
+    fn schur_factor_from_an_invariant_subspace_reconstructs_the_restriction() {
+        // H [U11; U21] = [U11; U21] T11 for the leading block of an ordered Schur form of a random 2n x 2n
+        // matrix; the factor must reproduce M = U11 T11 U11^-1 (as its transpose) and be quasi-triangular
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for n in [1usize, 3, 6] {
+            let h = random(2 * n, &mut rng);
+            let (sch, k) = ordered_schur(&h, |l| l.re < 0.0).unwrap();
+            if k == 0 {
+                continue;
+            }
+            let u11 = linalg::sub(&sch.z, 0, k, 0, k);
+            let t11 = Sq::from_mat(&linalg::sub(&sch.t, 0, k, 0, k));
+            let m = &u11 * t11.to_mat() * linalg::inverse(&u11).unwrap();
+            let fac = SchurFactor::from_invariant_subspace(&SquareQr::new(&u11), &t11);
+            let err = linalg::norm_fro(&(linalg::transpose(&m) - fac.reconstruct()));
+            assert!(err < 1e-10 * linalg::norm_fro(&m).max(1.0), "n={n} k={k}: {err:.3e}");
+            for j in 0..k {
+                for i in j + 2..k {
+                    assert_eq!(fac.t.g(i, j), 0.0);
+                }
+            }
+        }
+    }
+}
