@@ -224,15 +224,8 @@ pub fn care(a: &Mat, b: &Mat, q: &Mat, r: &Mat, s: Option<&Mat>) -> Result<Ricca
     let Some(s) = s else {
         // no cross term: F = A, Qs = Q, and the core's residual is that of the original equation
         let core = care_core(a, &g, &q, Some((a, b)), &quad)?;
-        return Ok(RiccatiSolution {
-            gain: &rinv_bt * &core.x,
-            x: core.x,
-            closed_loop_poles: core.poles,
-            residual: core.residual,
-            residual_abs: core.residual_abs,
-            condition: core.condition,
-            refinement_steps: core.steps,
-        });
+        let gain = &rinv_bt * &core.x;
+        return Ok(core.into_solution(gain));
     };
     let rinv_st = linalg::solve(&r, &linalg::transpose(s))?;
     let f = a - b * &rinv_st;
@@ -268,15 +261,8 @@ pub fn care_g(a: &Mat, g: &Mat, q: &Mat) -> Result<RiccatiSolution> {
     let g = sym_checked("G", g)?;
     let q = sym_checked("Q", q)?;
     let core = care_core(a, &g, &q, None, &Quad::G(&g))?;
-    Ok(RiccatiSolution {
-        gain: &g * &core.x,
-        x: core.x,
-        closed_loop_poles: core.poles,
-        residual: core.residual,
-        residual_abs: core.residual_abs,
-        condition: core.condition,
-        refinement_steps: core.steps,
-    })
+    let gain = &g * &core.x;
+    Ok(core.into_solution(gain))
 }
 
 /// Refinement target: relative residual at which Newton stops.
@@ -306,6 +292,21 @@ struct CareCore {
     /// `||F^T X + X F - X G X + Q||_F` and its relative size (see [`care_residual`]).
     residual_abs: f64,
     residual: f64,
+}
+
+impl CareCore {
+    /// The solution with its gain, the residual being that of the core's equation.
+    fn into_solution(self, gain: Mat) -> RiccatiSolution {
+        RiccatiSolution {
+            x: self.x,
+            gain,
+            closed_loop_poles: self.poles,
+            residual: self.residual,
+            residual_abs: self.residual_abs,
+            condition: self.condition,
+            refinement_steps: self.steps,
+        }
+    }
 }
 
 /// The symplectically scaled Hamiltonian's ordered Schur form and what the CARE needs of it.
@@ -425,10 +426,7 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
         u21,
         qr,
     } = st;
-    if k != n {
-        return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
-    }
-    if qr.rcond < f64::EPSILON * 10.0 {
+    if k != n || qr.rcond < f64::EPSILON * 10.0 {
         return Err(diagnose_care(f, g, q, ab, dist, closest, k, n));
     }
     // Well-conditioned U11 (the usual case): X from the QR, and the refinement below works in the balanced
@@ -448,8 +446,9 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
     // iteration).
     let e: Vec<f64> = if well { d.clone() } else { vec![1.0; n] };
     let balanced = |acl: &Mat| Mat::from_fn(n, n, |i, j| acl[(i, j)] * e[j] / e[i]);
+    let closed_loop = |x: &Mat| balanced(&(f - quad.gx(x)));
     let t11 = Sq::from_mat(&linalg::sub(&sch.t, 0, n, 0, n));
-    let mut acl_b = balanced(&(f - quad.gx(&x)));
+    let mut acl_b = closed_loop(&x);
     // The factor must be a real Schur factorization of the closed loop of the computed X to the backward accuracy
     // of an eigensolver, `||M^T - U T U^T|| <= 1e3 eps ||M||`: that fails when U11 is ill conditioned or the
     // Hamiltonian is defective (eigenvalues on the axis perturbed by sqrt(eps)), and the factor is then computed.
@@ -513,7 +512,7 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
         if best.as_ref().is_some_and(|b| rel < b.2) {
             best = None;
         }
-        acl_b = balanced(&(f - quad.gx(&x)));
+        acl_b = closed_loop(&x);
         if drift > be_tol(&acl_b) {
             (cl, fac) = closed_loop_spectrum(&acl_b)?;
             drift = 0.0;
@@ -524,7 +523,8 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
     }
     if let Some((bx, bres, brel)) = best.filter(|b| b.2 < rel) {
         (x, res, rel) = (bx, bres, brel);
-        (cl, fac) = closed_loop_spectrum(&balanced(&(f - quad.gx(&x))))?;
+        acl_b = closed_loop(&x);
+        (cl, fac) = closed_loop_spectrum(&acl_b)?;
     }
     // final check: the closed loop must be stable, with no eigenvalue within rounding of the axis (an
     // uncontrollable mode on the axis stays there whatever X)

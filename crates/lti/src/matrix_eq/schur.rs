@@ -218,16 +218,23 @@ fn hessenberg(h: &mut Sq, z: &mut Sq) {
             h.s(k + 1 + i, k, 0.0);
         }
         // left: rows k+1.., columns k+1..
-        for j in k + 1..n {
-            let col = &mut h.d[j * n + k + 1..j * n + n];
-            let s: f64 = col.iter().zip(&v[..m]).map(|(a, b)| a * b).sum::<f64>() * tau;
-            for (c, vi) in col.iter_mut().zip(&v[..m]) {
-                *c -= s * vi;
-            }
-        }
+        left_reflect(&mut h.d, n, k + 1, k + 1, &v[..m], tau);
         // right: all rows, columns k+1..
         right_reflect(&mut h.d, n, n, k + 1, &v[..m], tau, &mut w);
         right_reflect(&mut z.d, n, n, k + 1, &v[..m], tau, &mut w);
+    }
+}
+
+/// `M[r0..r0+len, c0..] -= tau v (v^T M[r0..r0+len, c0..])` on a column-major buffer with leading dimension `ld`
+/// (all columns from `c0` on; `len = v.len()`).
+#[inline(always)]
+pub(crate) fn left_reflect(d: &mut [f64], ld: usize, r0: usize, c0: usize, v: &[f64], tau: f64) {
+    for col in d[c0 * ld..].chunks_exact_mut(ld) {
+        let col = &mut col[r0..r0 + v.len()];
+        let s: f64 = col.iter().zip(v).map(|(a, b)| a * b).sum::<f64>() * tau;
+        for (c, vi) in col.iter_mut().zip(v) {
+            *c -= s * vi;
+        }
     }
 }
 

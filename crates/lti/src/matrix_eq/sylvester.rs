@@ -9,7 +9,7 @@
 // Dense numerical kernels index several arrays with the same loop variable.
 #![allow(clippy::needless_range_loop)]
 
-use super::schur::{block_size, larfg, right_reflect, schur_sq, tiny_solve, Sq};
+use super::schur::{block_size, larfg, left_reflect, right_reflect, schur_sq, tiny_solve, Sq};
 use crate::error::{LtiError, Result};
 use crate::linalg::{self, Mat};
 
@@ -253,13 +253,7 @@ impl SquareQr {
             }
             r.s(k, k, beta);
             r.d[k * n + k + 1..k * n + n].iter_mut().for_each(|x| *x = 0.0);
-            for j in k + 1..n {
-                let col = &mut r.d[j * n + k..j * n + n];
-                let sdot: f64 = col.iter().zip(&v[..m]).map(|(a, b)| a * b).sum::<f64>() * tau;
-                for (c, vi) in col.iter_mut().zip(&v[..m]) {
-                    *c -= sdot * vi;
-                }
-            }
+            left_reflect(&mut r.d, n, k, k + 1, &v[..m], tau);
             right_reflect(&mut q.d, n, n, k, &v[..m], tau, &mut w);
         }
         // R^-1 column by column (back substitution)
@@ -365,11 +359,19 @@ impl SchurFactor {
 
     /// Solves `A X + X A^T = C`.
     pub fn lyap(&self, c: &Mat) -> (Mat, bool) {
-        let cc = linalg::transpose(&self.u) * c * &self.u;
-        let mut r = flip_cols(&Rect::from_mat(&cc));
-        let sing = trsyl(&self.t, &self.w, &mut r);
-        let y = flip_cols(&r).to_mat();
-        (&self.u * &y * linalg::transpose(&self.u), sing)
+        self.solve(c, false)
+    }
+
+    /// Solves `A X A^T - X = C`.
+    pub fn stein(&self, c: &Mat) -> (Mat, bool) {
+        self.solve(c, true)
+    }
+
+    /// [`Self::solve_schur_basis`] in the original basis: `X = U Y U^T` for `C_schur = U^T C U`.
+    fn solve(&self, c: &Mat, discrete: bool) -> (Mat, bool) {
+        let mut y = Rect::from_mat(&(linalg::transpose(&self.u) * c * &self.u));
+        let sing = self.solve_schur_basis(&mut y.d, discrete);
+        (&self.u * y.to_mat() * linalg::transpose(&self.u), sing)
     }
 
     /// Solves the Lyapunov (`discrete = false`: `T Y + Y T^T = C`) or Stein (`T Y T^T - Y = C`) equation of the
@@ -379,32 +381,19 @@ impl SchurFactor {
     /// Returns whether the operator was singular to working precision.
     pub fn solve_schur_basis(&self, y: &mut [f64], discrete: bool) -> bool {
         let n = self.t.n;
-        let mut r = Rect {
+        // the equation with W = flip(T^T) acts on the column-reversed unknown
+        let mut r = flip_cols(&Rect {
             r: n,
             c: n,
-            d: vec![0.0; n * n],
-        };
-        for j in 0..n {
-            r.d[j * n..(j + 1) * n].copy_from_slice(&y[(n - 1 - j) * n..(n - j) * n]);
-        }
+            d: y.to_vec(),
+        });
         let sing = if discrete {
             trstein(&self.t, &self.w, &mut r)
         } else {
             trsyl(&self.t, &self.w, &mut r)
         };
-        for j in 0..n {
-            y[(n - 1 - j) * n..(n - j) * n].copy_from_slice(&r.d[j * n..(j + 1) * n]);
-        }
+        y.copy_from_slice(&flip_cols(&r).d);
         sing
-    }
-
-    /// Solves `A X A^T - X = C`.
-    pub fn stein(&self, c: &Mat) -> (Mat, bool) {
-        let cc = linalg::transpose(&self.u) * c * &self.u;
-        let mut r = flip_cols(&Rect::from_mat(&cc));
-        let sing = trstein(&self.t, &self.w, &mut r);
-        let y = flip_cols(&r).to_mat();
-        (&self.u * &y * linalg::transpose(&self.u), sing)
     }
 }
 
