@@ -1,7 +1,9 @@
 //! Pieces every subcommand shares: the `--config`/`--json` flags, input errors (exit code 2), JSON helpers.
-#![allow(dead_code)] // shared helpers; some subcommands use only a few
 
 use std::path::{Path, PathBuf};
+
+use cefas_lti::{linalg, Mat};
+use cefas_plant::params::PlantParams;
 
 use serde_json::Value;
 
@@ -72,4 +74,77 @@ pub fn sanitize(v: Value) -> Value {
 /// Prints JSON, pretty.
 pub fn print_json(v: &Value) {
     println!("{}", serde_json::to_string_pretty(v).unwrap_or_else(|_| "null".into()));
+}
+
+/// Reads a JSON problem file.
+pub fn read_problem(path: &Path) -> anyhow::Result<serde_json::Map<String, Value>> {
+    let s = std::fs::read_to_string(path).map_err(|e| input_error(format!("cannot read {}: {e}", path.display())))?;
+    let v: Value =
+        serde_json::from_str(&s).map_err(|e| input_error(format!("{}: invalid JSON: {e}", path.display())))?;
+    match v {
+        Value::Object(o) => Ok(o),
+        _ => Err(input_error(format!(
+            "{}: expected a JSON object with matrix fields",
+            path.display()
+        ))),
+    }
+}
+
+/// A matrix field: nested lists (row-major) or a number (1x1).
+pub fn field_mat(o: &serde_json::Map<String, Value>, key: &str, path: &Path) -> anyhow::Result<Option<Mat>> {
+    let Some(v) = o.get(key) else { return Ok(None) };
+    let bad = |why: String| input_error(format!("{}: field \"{key}\": {why}", path.display()));
+    if let Some(x) = v.as_f64() {
+        if !x.is_finite() {
+            return Err(bad("not a finite number".into()));
+        }
+        return Ok(Some(linalg::diag(&[x])));
+    }
+    let rows = v
+        .as_array()
+        .ok_or_else(|| bad("expected a matrix (list of rows) or a number".into()))?;
+    let mut out = Vec::with_capacity(rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        let r = r.as_array().ok_or_else(|| bad(format!("row {i} is not a list")))?;
+        let mut row = Vec::with_capacity(r.len());
+        for (j, x) in r.iter().enumerate() {
+            row.push(
+                x.as_f64()
+                    .ok_or_else(|| bad(format!("entry [{i}][{j}] is not a number")))?,
+            );
+        }
+        out.push(row);
+    }
+    if out.is_empty() {
+        return Err(bad("empty matrix".into()));
+    }
+    linalg::from_rows(key, &out).map(Some).map_err(|e| bad(e.to_string()))
+}
+
+pub fn require(m: Option<Mat>, key: &str, path: &Path) -> anyhow::Result<Mat> {
+    m.ok_or_else(|| input_error(format!("{}: missing field \"{key}\"", path.display())))
+}
+
+/// Loads the plant parameters from `--params` or `--config` (the same TOML form); errors exit with code 2.
+pub fn load_params(common: &CommonArgs, params: &Option<PathBuf>) -> anyhow::Result<PlantParams> {
+    let path = match (params, &common.config) {
+        (Some(_), Some(_)) => return Err(input_error("give either --params or --config, not both")),
+        (Some(p), None) | (None, Some(p)) => p,
+        (None, None) => return Ok(PlantParams::default()),
+    };
+    PlantParams::from_file(path).map_err(|e| input_error(e.to_string()))
+}
+
+/// JSON of a tracking summary (`cefas train`'s `summary.json`, `cefas evaluate`).
+pub fn summary_json(s: &cefas_control::TrackingSummary) -> Value {
+    serde_json::json!({
+        "references": s.n,
+        "terminations": s.terminations,
+        "mean_steady_state_error_pct": jf(s.mean_steady_state_error_pct),
+        "max_steady_state_error_pct": jf(s.max_steady_state_error_pct),
+        "mean_iae": jf(s.mean_iae),
+        "mean_overshoot_pct": jf(s.mean_overshoot_pct),
+        "mean_settling_time_s": jf(s.mean_settling_time),
+        "settled": s.settled,
+    })
 }

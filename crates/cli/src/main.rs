@@ -3,8 +3,6 @@
 
 mod cmd;
 mod common;
-mod plot;
-mod report;
 
 use clap::{Parser, Subcommand};
 
@@ -77,11 +75,10 @@ fn main() {
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
-        let code = if e.downcast_ref::<common::InputError>().is_some() {
-            2
-        } else {
-            1
-        };
+        let input = e.chain().any(|c| {
+            c.downcast_ref::<common::InputError>().is_some() || c.downcast_ref::<cefas_thesis::InputError>().is_some()
+        });
+        let code = if input { 2 } else { 1 };
         std::process::exit(code);
     }
 }

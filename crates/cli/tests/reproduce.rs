@@ -592,7 +592,7 @@ fn table_5_1_holds_the_library_fit_of_tf21_sys() {
 #[test]
 fn rl_tables_hold_the_written_policy_and_its_evaluation() {
     use cefas_lti::{convert::tf2ss, SsPlant};
-    use cefas_rl::evaluate::{metrics, references, rollout};
+    use cefas_rl::evaluate::{references, rollout};
     use rand::SeedableRng;
     let run = quick_run();
     let dir = run.dir.path().join("rl");
@@ -605,13 +605,16 @@ fn rl_tables_hold_the_written_policy_and_its_evaluation() {
     let env: cefas_rl::EnvParams = serde_json::from_value(cfg["env"].clone()).unwrap();
     let policy: cefas_rl::Policy =
         serde_json::from_str(&std::fs::read_to_string(dir.join("policy.json")).unwrap()).unwrap();
-    let plant = SsPlant::new(tf2ss(&thesis_tf("tf21_sys")).unwrap());
-    let mut e = cefas_rl::ThesisEnv::new(plant, env.clone()).unwrap();
+    let mut plant = SsPlant::new(tf2ss(&thesis_tf("tf21_sys")).unwrap());
+    let mut rt = cefas_rl::PolicyRuntime::new(policy.clone(), env.clone()).unwrap();
     let refs = references(&env, 5, &mut rand_chacha::ChaCha8Rng::seed_from_u64(2024));
     let rows = read_csv(&run.dir.path().join("tables/rl_evaluation.csv"));
     assert_eq!(rows.len(), 5);
     for (r, row) in refs.iter().zip(&rows) {
-        let m = metrics(&rollout(&mut e, &policy, *r).unwrap());
+        let m = rollout(&mut plant, &mut rt, &env, *r, None)
+            .unwrap()
+            .tracking(0)
+            .unwrap();
         assert!(close(num(row, "reference (MPa)"), *r, 1e-12));
         let got = num(row, "IAE (MPa s)");
         assert!(close(got, m.iae, 1e-9), "IAE {got} vs {}", m.iae);

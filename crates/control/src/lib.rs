@@ -1,7 +1,11 @@
 //! # cefas-control: controllers and the closed-loop simulator
 //!
-//! PID (forms, discrete runtime with anti-windup, automatic tuning), LQR/Kalman/LQG/LQI, and a sampled-data
-//! closed-loop simulator that runs any [`Controller`] on any [`cefas_lti::Plant`].
+//! PID (forms, discrete runtime with anti-windup, automatic tuning), LQR/Kalman/LQG/LQI with the tracking-LQG
+//! runtime, and the one sampled-data closed loop ([`simulate`]) that runs any [`Controller`] on any
+//! [`cefas_lti::Plant`] and returns one trajectory type ([`SimResult`]) from which the error integrals and the
+//! tracking figures ([`metrics`]) are computed. Each controller is a design and a runtime in one place:
+//! [`pid`] + [`pidtune`], [`lqg`] (with [`lqg::runtime`]).
+#![doc = include_str!("../README.md")]
 
 pub mod controller;
 pub mod error;
@@ -16,6 +20,8 @@ pub mod sim;
 
 pub use controller::Controller;
 pub use error::{ControlError, Result};
+pub use lqg::{LqgWeights, OperatingPoint, TrackingLqgController};
+pub use metrics::{ErrorIntegrals, TrackingMetrics, TrackingSummary};
 pub use pid::{AntiWindup, DiscretePid, DiscretePidParams, Discretization, PidGains};
 pub use pidtune::{pidtune, PidType, TuneOptions, TuneResult};
 pub use reference::Reference;

@@ -1,21 +1,24 @@
-//! Performance metrics of a trajectory: IAE, ISE, ITAE, control effort, and step-response characteristics.
+//! The figures of a closed-loop run: error integrals, and the tracking figures that every comparison of
+//! controllers in cefas reports (`cefas evaluate`, the RL evaluation, the report).
 //!
-//! Integrals use the trapezoidal rule on the sample grid:
+//! Integrals use the trapezoidal rule on the sample grid (the one definition of the workspace):
 //! `IAE = ∫|e| dt`, `ISE = ∫e² dt`, `ITAE = ∫t|e| dt` (time measured from the first sample),
 //! control effort `∫u² dt` and `∫|u| dt`, and the total variation `Σ|u_k - u_{k-1}|`.
 //!
-//! [`step_info`] follows MATLAB's `stepinfo` definitions for a response from `y0` towards `y_final`:
-//! rise time from 10 % to 90 % of the change, settling time when the error `|y - y_final|` last leaves the 2 %
-//! band of the change, overshoot and undershoot in percent of the change, peak and peak time. Crossing times are
-//! interpolated linearly between samples.
+//! Step characteristics are never computed here: [`TrackingMetrics`] takes the settling time and the overshoot
+//! from the LTI core's one `stepinfo` ([`cefas_lti::response::stepinfo::stepinfo_data`], MATLAB's definitions,
+//! crossings located between samples) applied to the recorded trajectory, from its first sample towards the
+//! reference.
 
+use cefas_lti::response::stepinfo::{stepinfo_data, StepInfoOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ControlError, Result};
+use crate::sim::SimResult;
 
 /// Integral error criteria and control effort of one loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Metrics {
+pub struct ErrorIntegrals {
     /// Integral of the absolute error.
     pub iae: f64,
     /// Integral of the squared error.
@@ -68,14 +71,14 @@ pub fn itae(t: &[f64], e: &[f64]) -> Result<f64> {
     Ok(trapz(t, |k| (t[k] - t0) * e[k].abs()))
 }
 
-/// All metrics from reference `r`, output `y` and control `u` on the time grid `t`.
-pub fn metrics(t: &[f64], r: &[f64], y: &[f64], u: &[f64]) -> Result<Metrics> {
+/// All error integrals from reference `r`, output `y` and control `u` on the time grid `t`.
+pub fn error_integrals(t: &[f64], r: &[f64], y: &[f64], u: &[f64]) -> Result<ErrorIntegrals> {
     check_lengths(t, r, "r")?;
     check_lengths(t, y, "y")?;
     check_lengths(t, u, "u")?;
     let e: Vec<f64> = r.iter().zip(y).map(|(a, b)| a - b).collect();
     let tv = u.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
-    Ok(Metrics {
+    Ok(ErrorIntegrals {
         iae: iae(t, &e)?,
         ise: ise(t, &e)?,
         itae: itae(t, &e)?,
@@ -85,140 +88,185 @@ pub fn metrics(t: &[f64], r: &[f64], y: &[f64], u: &[f64]) -> Result<Metrics> {
     })
 }
 
-/// Step-response characteristics (MATLAB `stepinfo`).
+/// Tracking figures of one loop of a closed-loop run towards a constant reference (the last reference value):
+/// what `cefas evaluate`, the RL evaluation and the report's comparison print.
+///
+/// - `iae`: [`iae`] of `r - y` over the run (MPa·s for the thesis plants);
+/// - `overshoot_pct` and `settling_time`: `stepinfo` (2 % band, MATLAB's definitions) of the recorded output
+///   from its first sample towards the reference; `settling_time` is `None` when the run terminated or ends
+///   outside the band;
+/// - `steady_state_error`: the mean of `|r - y_k|` over the last 10 % of the planned horizon (at least one
+///   sample), also in % of `|r|`; infinite when the run terminated;
+/// - `terminated`: a measured output left its stop band ([`crate::sim::SimOptions::stop_band`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StepInfo {
-    /// 10 %..90 % rise time in seconds (NaN if never reached).
-    pub rise_time: f64,
-    /// 2 % settling time in seconds (NaN if not settled within the record).
-    pub settling_time: f64,
-    /// Minimum of `y` after the rise.
-    pub settling_min: f64,
-    /// Maximum of `y` after the rise.
-    pub settling_max: f64,
-    /// Overshoot in percent of the change.
-    pub overshoot: f64,
-    /// Undershoot in percent of the change.
-    pub undershoot: f64,
-    /// Peak absolute value of `y`.
-    pub peak: f64,
-    /// Time of the peak.
-    pub peak_time: f64,
-    /// The final value used.
-    pub steady_state: f64,
+pub struct TrackingMetrics {
+    /// Reference (the last reference value of the loop).
+    pub reference: f64,
+    /// Integral of |e|.
+    pub iae: f64,
+    /// Overshoot in % of the step from the first sample to the reference.
+    pub overshoot_pct: f64,
+    /// 2 % settling time (s), `None` if not settled.
+    pub settling_time: Option<f64>,
+    /// Mean |e| over the last 10 % of the horizon.
+    pub steady_state_error: f64,
+    /// The same in % of `|r|`.
+    pub steady_state_error_pct: f64,
+    /// The run stopped because a measured output left its stop band.
+    pub terminated: bool,
 }
 
-/// Thresholds of [`step_info_with`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StepInfoOptions {
-    /// Settling band as a fraction of the change (MATLAB: 0.02).
-    pub settling_threshold: f64,
-    /// Rise-time limits as fractions of the change (MATLAB: 0.1, 0.9).
-    pub rise_limits: (f64, f64),
-}
-
-impl Default for StepInfoOptions {
-    fn default() -> Self {
-        StepInfoOptions {
-            settling_threshold: 0.02,
-            rise_limits: (0.1, 0.9),
-        }
+/// The tracking figures of loop `i` of a run (see [`TrackingMetrics`]).
+pub fn tracking_metrics(res: &SimResult, i: usize) -> Result<TrackingMetrics> {
+    if i >= res.r.len() || i >= res.y.len() {
+        return Err(ControlError::invalid(
+            "loop",
+            i,
+            format!("only {} loops", res.r.len().min(res.y.len())),
+        ));
     }
-}
-
-/// [`step_info_with`] with MATLAB's default thresholds.
-pub fn step_info(t: &[f64], y: &[f64], y0: f64, y_final: f64) -> Result<StepInfo> {
-    step_info_with(t, y, y0, y_final, &StepInfoOptions::default())
-}
-
-/// Step-response characteristics of `y(t)` moving from `y0` to `y_final`.
-pub fn step_info_with(t: &[f64], y: &[f64], y0: f64, y_final: f64, o: &StepInfoOptions) -> Result<StepInfo> {
-    check_lengths(t, y, "y")?;
-    if t.len() < 2 {
-        return Err(ControlError::invalid("t", t.len(), "need at least two samples"));
-    }
-    let delta = y_final - y0;
-    if !delta.is_finite() || delta == 0.0 || y.iter().any(|v| !v.is_finite()) {
-        let nan = f64::NAN;
-        return Ok(StepInfo {
-            rise_time: nan,
-            settling_time: nan,
-            settling_min: nan,
-            settling_max: nan,
-            overshoot: nan,
-            undershoot: nan,
-            peak: nan,
-            peak_time: nan,
-            steady_state: y_final,
-        });
-    }
-    // normalized response: 0 -> 1
-    let z: Vec<f64> = y.iter().map(|v| (v - y0) / delta).collect();
-    let cross = |level: f64| -> Option<(usize, f64)> {
-        if z[0] >= level {
-            return Some((0, t[0]));
-        }
-        for k in 1..z.len() {
-            if z[k] >= level {
-                let f = (level - z[k - 1]) / (z[k] - z[k - 1]);
-                return Some((k, t[k - 1] + f * (t[k] - t[k - 1])));
-            }
-        }
-        None
-    };
-    let (lo, hi) = o.rise_limits;
-    let t_lo = cross(lo);
-    let t_hi = cross(hi);
-    let rise_time = match (t_lo, t_hi) {
-        (Some((_, a)), Some((_, b))) => b - a,
-        _ => f64::NAN,
-    };
-    let band = o.settling_threshold;
-    let err = |k: usize| (z[k] - 1.0).abs();
-    let settling_time = if err(z.len() - 1) > band {
-        f64::NAN
+    let (t, y) = (&res.t, &res.y[i]);
+    let n = y.len();
+    let r = res.r[i].last().copied().unwrap_or(0.0);
+    let e: Vec<f64> = res.r[i].iter().zip(y).map(|(a, b)| a - b).collect();
+    let iae = iae(t, &e)?;
+    let (overshoot_pct, settling_time) = if n >= 2 && y.iter().all(|v| v.is_finite()) {
+        let si = stepinfo_data(t, y, r, y[0], &StepInfoOptions::default())?;
+        let st = (!res.terminated && si.settling_time.is_finite()).then_some(si.settling_time);
+        (si.overshoot, st)
     } else {
-        let mut last_out = None;
-        for k in (0..z.len()).rev() {
-            if err(k) > band {
-                last_out = Some(k);
-                break;
-            }
-        }
-        match last_out {
-            None => t[0],
-            Some(k) => {
-                // interpolate the band crossing between k (outside) and k+1 (inside)
-                let (e0, e1) = (err(k), err(k + 1));
-                let f = if e0 != e1 { (e0 - band) / (e0 - e1) } else { 1.0 };
-                t[k] + f.clamp(0.0, 1.0) * (t[k + 1] - t[k]) - t[0]
-            }
-        }
+        (f64::NAN, None)
     };
-    let (mut peak, mut peak_time) = (0.0f64, t[0]);
-    for k in 0..y.len() {
-        if y[k].abs() > peak {
-            peak = y[k].abs();
-            peak_time = t[k];
+    let (sse, sse_pct) = if res.terminated || n == 0 {
+        (f64::INFINITY, f64::INFINITY)
+    } else {
+        let m = (res.horizon / 10).max(1).min(n);
+        let e = y[n - m..].iter().map(|y| (r - y).abs()).sum::<f64>() / m as f64;
+        (e, e / r.abs() * 100.0)
+    };
+    Ok(TrackingMetrics {
+        reference: r,
+        iae,
+        overshoot_pct,
+        settling_time,
+        steady_state_error: sse,
+        steady_state_error_pct: sse_pct,
+        terminated: res.terminated,
+    })
+}
+
+/// Summary of tracking runs at several references. In JSON, non-finite figures are the strings `"inf"`,
+/// `"-inf"` and `"nan"` (so a checkpoint holding a summary round-trips exactly).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrackingSummary {
+    /// Runs.
+    pub n: usize,
+    /// Runs that terminated.
+    pub terminations: usize,
+    /// Mean steady-state error in % of the reference (over all runs; infinite if any terminated).
+    #[serde(with = "nonfinite")]
+    pub mean_steady_state_error_pct: f64,
+    /// Largest steady-state error in %.
+    #[serde(with = "nonfinite")]
+    pub max_steady_state_error_pct: f64,
+    /// Mean IAE.
+    #[serde(with = "nonfinite")]
+    pub mean_iae: f64,
+    /// Mean overshoot (%).
+    #[serde(with = "nonfinite")]
+    pub mean_overshoot_pct: f64,
+    /// Mean settling time over the settled runs (s), NaN if none settled.
+    #[serde(with = "nonfinite")]
+    pub mean_settling_time: f64,
+    /// Runs that settled.
+    pub settled: usize,
+}
+
+/// Aggregates tracking figures.
+pub fn summarize(ms: &[TrackingMetrics]) -> TrackingSummary {
+    let n = ms.len().max(1) as f64;
+    let settled: Vec<f64> = ms.iter().filter_map(|m| m.settling_time).collect();
+    TrackingSummary {
+        n: ms.len(),
+        terminations: ms.iter().filter(|m| m.terminated).count(),
+        mean_steady_state_error_pct: ms.iter().map(|m| m.steady_state_error_pct).sum::<f64>() / n,
+        max_steady_state_error_pct: ms.iter().map(|m| m.steady_state_error_pct).fold(0.0, f64::max),
+        mean_iae: ms.iter().map(|m| m.iae).sum::<f64>() / n,
+        mean_overshoot_pct: ms.iter().map(|m| m.overshoot_pct).sum::<f64>() / n,
+        mean_settling_time: if settled.is_empty() {
+            f64::NAN
+        } else {
+            settled.iter().sum::<f64>() / settled.len() as f64
+        },
+        settled: settled.len(),
+    }
+}
+
+impl TrackingSummary {
+    /// Whether this evaluation is better than `other` for keeping a best policy: fewer terminations first, then a
+    /// lower mean steady-state error, then a lower mean IAE (NaN counts as worst; ties keep `other`).
+    pub fn is_better_than(&self, other: &TrackingSummary) -> bool {
+        use std::cmp::Ordering;
+        let key = |v: f64| if v.is_nan() { f64::INFINITY } else { v };
+        match self.terminations.cmp(&other.terminations) {
+            Ordering::Less => return true,
+            Ordering::Greater => return false,
+            Ordering::Equal => {}
+        }
+        let (a, b) = (
+            key(self.mean_steady_state_error_pct),
+            key(other.mean_steady_state_error_pct),
+        );
+        if a != b {
+            return a < b;
+        }
+        key(self.mean_iae) < key(other.mean_iae)
+    }
+    /// The RL acceptance criterion: no termination and a mean steady-state error under `pct` %.
+    pub fn meets(&self, pct: f64) -> bool {
+        self.terminations == 0 && self.mean_steady_state_error_pct < pct
+    }
+}
+
+/// Serde for `f64` that keeps non-finite values: finite numbers as JSON numbers, the others as `"inf"`, `"-inf"`,
+/// `"nan"`; `null` reads as NaN.
+pub mod nonfinite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes `v` as a number, or as `"inf"`, `"-inf"`, `"nan"`.
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("nan")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
         }
     }
-    let zmax = z.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let zmin = z.iter().cloned().fold(f64::INFINITY, f64::min);
-    let overshoot = 100.0 * (zmax - 1.0).max(0.0);
-    let undershoot = 100.0 * (-zmin).max(0.0);
-    let k_rise = t_hi.map(|(k, _)| k).unwrap_or(z.len() - 1);
-    let after = &y[k_rise..];
-    let settling_min = after.iter().cloned().fold(f64::INFINITY, f64::min);
-    let settling_max = after.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    Ok(StepInfo {
-        rise_time,
-        settling_time,
-        settling_min,
-        settling_max,
-        overshoot,
-        undershoot,
-        peak,
-        peak_time,
-        steady_state: y_final,
-    })
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Num(f64),
+        Str(String),
+        Null(()),
+    }
+
+    /// Reads what [`serialize`] writes (and `null` as NaN).
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+        match Option::<Repr>::deserialize(d)? {
+            Some(Repr::Num(v)) => Ok(v),
+            Some(Repr::Str(s)) => match s.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                _ => Err(serde::de::Error::custom(format!(
+                    "expected a number, \"inf\", \"-inf\" or \"nan\", got {s:?}"
+                ))),
+            },
+            Some(Repr::Null(())) | None => Ok(f64::NAN),
+        }
+    }
 }

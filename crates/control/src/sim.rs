@@ -5,20 +5,29 @@
 //! actuator range, reports the applied input back to the controller ([`Controller::applied`], used by
 //! anti-windup), adds input (load) disturbances and advances the [`Plant`] over `Ts` with the input held
 //! (zero-order hold), in `substeps` equal sub-intervals. The recorded trajectories hold the true outputs, the
-//! measurements, the commanded and the applied inputs; [`SimResult`] computes IAE, ISE, ITAE, control effort and
-//! step information per loop ([`crate::metrics`]).
+//! measurements, the commanded and the applied inputs; [`SimResult`] computes IAE, ISE, ITAE, control effort,
+//! step information and the tracking figures per loop ([`crate::metrics`]).
 //!
-//! [`tf_step`] is the continuous-time step response of an LTI model (exact zoh discretization on a uniform
-//! grid), used for the closed-loop step characteristics of table 5.2; [`closed_loop`] builds `C G / (1 + C G)`.
+//! This is the one closed loop of cefas: the simulator, `cefas evaluate`, the RL evaluation, `cefas compare` and
+//! the report all run through [`simulate`]. What the controller measures is chosen by
+//! [`SimOptions::measured_outputs`] (plant output indices) and scaled by [`SimOptions::output_gain`] (e.g. Pa to
+//! MPa); a run stops early, marked [`SimResult::terminated`], when a measured output leaves
+//! [`SimOptions::stop_band`] or is not finite (a diverging loop says where it diverged instead of filling the
+//! record with infinities). A plant's own typed error (a refused bite with its figures, say) reaches the caller
+//! as [`ControlError::Lti`] holding [`cefas_lti::LtiError::Plant`], whose source is the plant crate's error.
+//!
+//! [`closed_loop`] builds `C G / (1 + C G)` and [`closed_loop_step_info`] its step characteristics with the LTI
+//! core's step response and `stepinfo`, for table 5.2.
 
-use cefas_lti::{discretize, Plant, Tf};
+use cefas_lti::response::stepinfo::{stepinfo_data, StepInfo, StepInfoOptions};
+use cefas_lti::{Plant, Tf};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::controller::Controller;
 use crate::error::{ControlError, Result};
-use crate::metrics::{self, Metrics, StepInfo};
+use crate::metrics::{self, ErrorIntegrals, TrackingMetrics};
 use crate::pid::PidGains;
 use crate::reference::Reference;
 
@@ -43,6 +52,14 @@ pub struct SimOptions {
     pub x0: Option<Vec<f64>>,
     /// Whether to record the plant state at every sample in [`SimResult::x`].
     pub record_states: bool,
+    /// Plant outputs the controller measures, in its measurement order (empty: every plant output).
+    pub measured_outputs: Vec<usize>,
+    /// Gain applied to each measured output before anything else (unit conversion, e.g. 1e-6 for Pa to MPa;
+    /// empty: 1).
+    pub output_gain: Vec<f64>,
+    /// Band `[lo, hi]` per measured output: the run stops (terminated) at the first sample whose true
+    /// (scaled) output is outside (empty: no band; a non-finite output always stops the run).
+    pub stop_band: Vec<[f64; 2]>,
 }
 
 impl SimOptions {
@@ -58,7 +75,23 @@ impl SimOptions {
             substeps: 1,
             x0: None,
             record_states: false,
+            measured_outputs: vec![],
+            output_gain: vec![],
+            stop_band: vec![],
         }
+    }
+
+    /// Measures plant output `index` only, scaled by `gain`.
+    pub fn measure(mut self, index: usize, gain: f64) -> Self {
+        self.measured_outputs = vec![index];
+        self.output_gain = vec![gain];
+        self
+    }
+
+    /// Stops the run when the (single) measured output leaves `[lo, hi]`.
+    pub fn stop_outside(mut self, lo: f64, hi: f64) -> Self {
+        self.stop_band = vec![[lo, hi]];
+        self
     }
 
     /// Sets symmetric or asymmetric limits for a single-input plant.
@@ -69,7 +102,8 @@ impl SimOptions {
     }
 }
 
-/// Trajectories of a closed-loop simulation; `y[i][k]` is output `i` at sample `k`.
+/// Trajectories of a closed-loop simulation; `y[i][k]` is measured output `i` (scaled, without noise) at sample
+/// `k`. This is the one trajectory type of cefas: every closed-loop figure is computed from it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimResult {
     /// Sample times.
@@ -88,22 +122,33 @@ pub struct SimResult {
     pub saturated: Vec<bool>,
     /// Plant states per sample, `x[k]` (empty unless [`SimOptions::record_states`]).
     pub x: Vec<Vec<f64>>,
+    /// The run stopped early: a measured output left its stop band or was not finite at the last sample
+    /// (whose inputs repeat the previous ones, as nothing was applied after it).
+    pub terminated: bool,
+    /// Controller samples of the planned run after the first (`t_final / Ts`), whether or not it terminated.
+    pub horizon: usize,
 }
 
 impl SimResult {
     /// IAE, ISE, ITAE and control effort of loop `i` (reference `i` against true output `i`, input `i`).
-    pub fn metrics(&self, i: usize) -> Result<Metrics> {
+    pub fn error_integrals(&self, i: usize) -> Result<ErrorIntegrals> {
         let ui = i.min(self.u.len().saturating_sub(1));
         self.check_loop(i)?;
-        metrics::metrics(&self.t, &self.r[i], &self.y[i], &self.u[ui])
+        metrics::error_integrals(&self.t, &self.r[i], &self.y[i], &self.u[ui])
     }
 
-    /// Step information of output `i` towards the final reference value.
+    /// Step information (the LTI core's `stepinfo` on the samples) of output `i` from its first sample towards
+    /// the final reference value.
     pub fn step_info(&self, i: usize) -> Result<StepInfo> {
         self.check_loop(i)?;
         let y0 = self.y[i][0];
         let yf = *self.r[i].last().unwrap_or(&0.0);
-        metrics::step_info(&self.t, &self.y[i], y0, yf)
+        Ok(stepinfo_data(&self.t, &self.y[i], yf, y0, &StepInfoOptions::default())?)
+    }
+
+    /// The tracking figures of loop `i` ([`metrics::tracking_metrics`]).
+    pub fn tracking(&self, i: usize) -> Result<TrackingMetrics> {
+        metrics::tracking_metrics(self, i)
     }
 
     /// Fraction of samples with an active actuator limit.
@@ -150,7 +195,20 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         return Err(ControlError::invalid("substeps", 0, "must be >= 1"));
     }
     let nu = plant.n_inputs();
-    let ny = plant.n_outputs();
+    let n_plant_out = plant.n_outputs();
+    let measured: Vec<usize> = if opts.measured_outputs.is_empty() {
+        (0..n_plant_out).collect()
+    } else {
+        opts.measured_outputs.clone()
+    };
+    if let Some(&bad) = measured.iter().find(|&&i| i >= n_plant_out) {
+        return Err(ControlError::invalid(
+            "measured_outputs",
+            bad,
+            format!("the plant has {n_plant_out} outputs"),
+        ));
+    }
+    let ny = measured.len();
     if ctrl.n_controls() != nu {
         return Err(ControlError::DimensionMismatch {
             what: "controller outputs vs plant inputs".into(),
@@ -171,6 +229,8 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         ("noise_std", opts.noise_std.len(), ny),
         ("input_disturbance", opts.input_disturbance.len(), nu),
         ("output_disturbance", opts.output_disturbance.len(), ny),
+        ("output_gain", opts.output_gain.len(), ny),
+        ("stop_band", opts.stop_band.len(), ny),
     ] {
         if v != 0 && v != n {
             return Err(ControlError::DimensionMismatch {
@@ -189,6 +249,34 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
             ));
         }
     }
+    for (i, g) in opts.output_gain.iter().enumerate() {
+        if !(g.is_finite() && *g != 0.0) {
+            return Err(ControlError::invalid(
+                format!("output_gain[{i}]"),
+                g,
+                "must be finite and nonzero",
+            ));
+        }
+    }
+    for (i, [lo, hi]) in opts.stop_band.iter().enumerate() {
+        if lo.is_nan() || hi.is_nan() || lo >= hi {
+            return Err(ControlError::invalid(
+                format!("stop_band[{i}]"),
+                format!("[{lo}, {hi}]"),
+                "needs lo < hi",
+            ));
+        }
+    }
+    let steps = opts.t_final / ts + 1e-9;
+    if steps >= MAX_SAMPLES as f64 {
+        return Err(ControlError::invalid(
+            "t_final",
+            opts.t_final,
+            format!(
+                "t_final / Ts = {steps:.3e} samples: more than the limit {MAX_SAMPLES:e} (use a longer sample time or a shorter run)"
+            ),
+        ));
+    }
     for r in refs
         .iter()
         .chain(&opts.input_disturbance)
@@ -198,7 +286,7 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
     }
     plant.reset(opts.x0.as_deref())?;
     ctrl.reset();
-    let n = (opts.t_final / ts + 1e-9).floor() as usize + 1;
+    let n = steps.floor() as usize + 1;
     let nr = refs.len();
     let mut res = SimResult {
         t: Vec::with_capacity(n),
@@ -209,8 +297,11 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         u: vec![Vec::with_capacity(n); nu],
         saturated: Vec::with_capacity(n),
         x: Vec::with_capacity(if opts.record_states { n } else { 0 }),
+        terminated: false,
+        horizon: n - 1,
     };
     let normal = Normal::new(0.0, 1.0).map_err(|e| ControlError::invalid("noise", 1.0, e.to_string()))?;
+    let mut y_plant = vec![0.0; n_plant_out];
     let mut y = vec![0.0; ny];
     let mut ym = vec![0.0; ny];
     let mut r = vec![0.0; nr];
@@ -220,7 +311,35 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
     let dt = ts / opts.substeps as f64;
     for k in 0..n {
         let t = k as f64 * ts;
-        plant.output(&mut y);
+        plant.output(&mut y_plant);
+        let mut stop = false;
+        for (i, &j) in measured.iter().enumerate() {
+            y[i] = y_plant[j] * opts.output_gain.get(i).copied().unwrap_or(1.0);
+            let out_of_band = opts.stop_band.get(i).is_some_and(|[lo, hi]| y[i] < *lo || y[i] > *hi);
+            if !y[i].is_finite() || out_of_band {
+                stop = true;
+            }
+        }
+        if stop {
+            res.terminated = true;
+            res.t.push(t);
+            for j in 0..nr {
+                res.r[j].push(refs[j].value(t));
+            }
+            for i in 0..ny {
+                res.y[i].push(y[i]);
+                res.y_meas[i].push(y[i]);
+            }
+            for j in 0..nu {
+                res.u_cmd[j].push(u[j]);
+                res.u[j].push(up[j]);
+            }
+            res.saturated.push(false);
+            if opts.record_states {
+                res.x.push(plant.state().to_vec());
+            }
+            break;
+        }
         for i in 0..ny {
             let mut m = y[i];
             if let Some(d) = opts.output_disturbance.get(i) {
@@ -282,8 +401,11 @@ pub fn closed_loop(plant: &Tf, c: &PidGains) -> Result<Tf> {
     Ok(l.feedback(&Tf::gain(1.0)?, -1.0)?)
 }
 
-/// Step response of a continuous-time, proper transfer function on `n` uniform samples of `[0, t_final]`,
-/// exact for a step input (zoh). Returns `(t, y)`.
+/// Most controller samples one run may have (10 million: about 1 GB of records).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// Step response of a continuous-time, proper transfer function on `n` uniform samples of `[0, t_final]`
+/// (the LTI core's exact step response, [`cefas_lti::response::time::step_tf`]). Returns `(t, y)`.
 pub fn tf_step(g: &Tf, t_final: f64, n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     if n < 2 {
         return Err(ControlError::invalid("n", n, "need at least 2 samples"));
@@ -298,32 +420,10 @@ pub fn tf_step(g: &Tf, t_final: f64, n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
             "an improper model has no step response",
         ));
     }
-    let ss = cefas_lti::convert::tf2ss(g)?;
     let dt = t_final / (n - 1) as f64;
-    let (ad, bd) = discretize::zoh_matrices(ss.a(), ss.b(), dt)?;
-    let nx = ss.n_states();
-    let mut x = vec![0.0; nx];
-    let mut xn = vec![0.0; nx];
-    let d = if ss.n_inputs() > 0 { ss.d()[(0, 0)] } else { 0.0 };
-    let mut t = Vec::with_capacity(n);
-    let mut y = Vec::with_capacity(n);
-    for k in 0..n {
-        let mut yk = d;
-        for j in 0..nx {
-            yk += ss.c()[(0, j)] * x[j];
-        }
-        t.push(k as f64 * dt);
-        y.push(yk);
-        for i in 0..nx {
-            let mut s = bd[(i, 0)];
-            for j in 0..nx {
-                s += ad[(i, j)] * x[j];
-            }
-            xn[i] = s;
-        }
-        std::mem::swap(&mut x, &mut xn);
-    }
-    Ok((t, y))
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+    let r = cefas_lti::response::time::step_tf(g, &t)?;
+    Ok((t, r.y[0].clone()))
 }
 
 /// A time horizon long enough for the step response of a stable model: about 8 time constants of the slowest
@@ -357,5 +457,5 @@ pub fn closed_loop_step_info(plant: &Tf, c: &PidGains, n: usize) -> Result<Optio
     let tf_ = settle_horizon(&t)?;
     let (tt, y) = tf_step(&t, tf_, n)?;
     let yf = t.dc_gain();
-    Ok(Some(metrics::step_info(&tt, &y, 0.0, yf)?))
+    Ok(Some(stepinfo_data(&tt, &y, yf, 0.0, &StepInfoOptions::default())?))
 }

@@ -5,19 +5,9 @@ use cefas_lti::linalg::{self, Mat};
 use cefas_lti::Ss;
 use serde_json::Value;
 
-fn mat(v: &Value) -> Mat {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
-        .collect();
-    linalg::from_rows("m", &rows).unwrap()
-}
+use cefas_testkit::fixture_mat as mat;
 
-fn rel(a: &Mat, b: &Mat) -> f64 {
-    linalg::norm_fro(&(a - b)) / linalg::norm_fro(b).max(1e-300)
-}
+use cefas_testkit::rel_fro as rel;
 
 #[test]
 fn lqe_and_dlqe_match_python_control() {

@@ -9,19 +9,9 @@ use cefas_lti::linalg::{self, Mat};
 use cefas_lti::Tf;
 use serde_json::Value;
 
-fn mat(v: &Value) -> Mat {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
-        .collect();
-    linalg::from_rows("m", &rows).unwrap()
-}
+use cefas_testkit::fixture_mat as mat;
 
-fn rel(a: &Mat, b: &Mat) -> f64 {
-    linalg::norm_fro(&(a - b)) / linalg::norm_fro(b).max(1e-300)
-}
+use cefas_testkit::rel_fro as rel;
 
 fn thesis_plants() -> Vec<(&'static str, cefas_lti::Ss)> {
     let tf051 = Tf::new(&[-7670.0, 1187.0], &[1.0, 0.12, 0.15, 2e-3, 8.2e-4, 7.5e-6]).unwrap();

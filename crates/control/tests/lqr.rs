@@ -6,27 +6,14 @@ use cefas_lti::linalg::{self, Mat};
 use cefas_lti::{LtiError, Ss};
 use serde_json::Value;
 
-fn mat(v: &Value) -> Mat {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
-        .collect();
-    if rows.is_empty() || rows[0].is_empty() {
-        return Mat::zeros(rows.len(), 0);
-    }
-    linalg::from_rows("m", &rows).unwrap()
-}
+use cefas_testkit::fixture_mat as mat;
 
 fn fixtures() -> Value {
     let p = format!("{}/tests/data/lq_fixtures.json", env!("CARGO_MANIFEST_DIR"));
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
-fn rel(a: &Mat, b: &Mat) -> f64 {
-    linalg::norm_fro(&(a - b)) / linalg::norm_fro(b).max(1e-300)
-}
+use cefas_testkit::rel_fro as rel;
 
 fn model(v: &Value, ts: Option<f64>) -> Ss {
     let (a, b, c, d) = (mat(&v["a"]), mat(&v["b"]), mat(&v["c"]), mat(&v["d"]));

@@ -1,6 +1,13 @@
 //! Metrics against closed forms and step information against analytic second-order responses.
 
-use cefas_control::metrics::{iae, ise, itae, metrics, step_info};
+use cefas_control::metrics::{error_integrals as metrics, iae, ise, itae, tracking_metrics};
+use cefas_control::SimResult;
+use cefas_lti::response::stepinfo::{stepinfo_data, StepInfo, StepInfoOptions};
+
+/// The one step-info of the workspace (the LTI core's) on samples from `y0` towards `y_final`.
+fn step_info(t: &[f64], y: &[f64], y0: f64, y_final: f64) -> cefas_lti::Result<StepInfo> {
+    stepinfo_data(t, y, y_final, y0, &StepInfoOptions::default())
+}
 
 fn grid(n: usize, tf: f64) -> Vec<f64> {
     (0..n).map(|k| tf * k as f64 / (n - 1) as f64).collect()
@@ -77,4 +84,41 @@ fn step_info_of_an_unsettled_response_is_nan() {
     let y: Vec<f64> = t.iter().map(|t| t / 10.0 * 0.5).collect();
     let si = step_info(&t, &y, 0.0, 1.0).unwrap();
     assert!(si.settling_time.is_nan() && si.rise_time.is_nan());
+}
+
+/// The tracking figures of `cefas evaluate`, the RL evaluation and the report, on a hand-made run (moved here
+/// from `cefas-rl`'s evaluation tests when the figures moved into the one closed loop: the IAE is now the
+/// trapezoidal one of [`iae`] (was the rectangle sum 6.5) and the settling time the LTI core's `stepinfo`,
+/// located between samples (was the first sample inside the band, 4.0)).
+#[test]
+fn tracking_metrics_of_a_known_run() {
+    // 0, 5, 11, 10.5, 10, 10, ... at r = 10, Ts = 1, horizon 20
+    let mut y = vec![0.0, 5.0, 11.0, 10.5];
+    y.extend(std::iter::repeat_n(10.0, 17));
+    let n = y.len();
+    let run = SimResult {
+        t: (0..n).map(|k| k as f64).collect(),
+        r: vec![vec![10.0; n]],
+        y: vec![y.clone()],
+        y_meas: vec![y],
+        u_cmd: vec![vec![0.0; n]],
+        u: vec![vec![0.0; n]],
+        saturated: vec![false; n],
+        x: vec![],
+        terminated: false,
+        horizon: 20,
+    };
+    let m = tracking_metrics(&run, 0).unwrap();
+    // trapezoid: (10 + 5)/2 + (5 + 1)/2 + (1 + 0.5)/2 + (0.5 + 0)/2
+    assert!((m.iae - 11.5).abs() < 1e-12, "{}", m.iae);
+    assert!((m.overshoot_pct - 10.0).abs() < 1e-9, "{}", m.overshoot_pct);
+    // |e| falls from 0.5 at t = 3 to 0 at t = 4 and crosses the 2 % band (0.2) at t = 3.6
+    assert!((m.settling_time.unwrap() - 3.6).abs() < 1e-9, "{:?}", m.settling_time);
+    assert_eq!(m.steady_state_error, 0.0);
+    let mut t2 = run.clone();
+    t2.terminated = true;
+    let m2 = tracking_metrics(&t2, 0).unwrap();
+    assert!(m2.terminated && m2.settling_time.is_none() && m2.steady_state_error_pct.is_infinite());
+    let s = cefas_control::metrics::summarize(&[m, m2]);
+    assert_eq!((s.n, s.terminations, s.settled), (2, 1, 1));
 }

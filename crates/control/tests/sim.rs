@@ -8,6 +8,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 
+/// The one step-info of the workspace (the LTI core's) on samples from `y0` towards `y_final`.
+fn step_info(
+    t: &[f64],
+    y: &[f64],
+    y0: f64,
+    y_final: f64,
+) -> cefas_lti::Result<cefas_lti::response::stepinfo::StepInfo> {
+    cefas_lti::response::stepinfo::stepinfo_data(t, y, y_final, y0, &Default::default())
+}
+
 fn fixture() -> Value {
     serde_json::from_str(include_str!("data/pid.json")).unwrap()
 }
@@ -106,7 +116,7 @@ fn sampled_loop_matches_the_continuous_step_for_small_ts() {
     }
     let si = res.step_info(0).unwrap();
     assert!(si.settling_time > 0.0 && si.overshoot >= 0.0);
-    let m = res.metrics(0).unwrap();
+    let m = res.error_integrals(0).unwrap();
     assert!(m.iae > 0.0 && m.ise > 0.0 && m.itae > 0.0 && m.effort_sq > 0.0);
 }
 
@@ -247,7 +257,7 @@ mod line {
             6.0,
             10.0,
         );
-        let si = cefas_control::metrics::step_info(&res.t, &res.y[0], P0, 1.1 * P0).unwrap();
+        let si = step_info(&res.t, &res.y[0], P0, 1.1 * P0).unwrap();
         eprintln!("nonlinear line, PD, 10 % step: {si:?}");
         assert!(si.settling_time < 3.0, "settling {} s", si.settling_time);
         assert!(si.overshoot < 5.0, "overshoot {}", si.overshoot);
@@ -265,7 +275,7 @@ mod line {
             6.0,
             10.0,
         );
-        let si = cefas_control::metrics::step_info(&res.t, &res.y[0], P0, 1.1 * P0).unwrap();
+        let si = step_info(&res.t, &res.y[0], P0, 1.1 * P0).unwrap();
         eprintln!("nonlinear line, PIDF, 10 % step: {si:?}");
         assert!(si.settling_time.is_finite() && res.u[0].iter().all(|u| u.abs() <= 10.0));
     }
@@ -281,14 +291,56 @@ mod line {
         let bc = run(&line, &x0, &g, step, AntiWindup::BackCalculation { tt: None }, 6.0, lim);
         let cl = run(&line, &x0, &g, step, AntiWindup::Clamping, 6.0, lim);
         assert!(none.saturation_fraction() > 0.02, "the step must saturate the supply");
-        let os = |r: &SimResult| {
-            cefas_control::metrics::step_info(&r.t, &r.y[0], P0, P0 + step)
-                .unwrap()
-                .overshoot
-        };
+        let os = |r: &SimResult| step_info(&r.t, &r.y[0], P0, P0 + step).unwrap().overshoot;
         let (a, b, c) = (os(&none), os(&bc), os(&cl));
         eprintln!("saturated step overshoot: none {a} %, back-calculation {b} %, clamping {c} %");
         assert!(a >= 3.0 * b, "overshoot without {a} %, with back-calculation {b} %");
         assert!(a >= 3.0 * c, "overshoot without {a} %, with clamping {c} %");
+    }
+}
+
+/// A plant's typed error (here the line's refused bite, with its figures) reaches the caller of the one loop
+/// as the source of `LtiError::Plant`, not as a string.
+#[test]
+fn a_plant_error_reaches_the_caller_typed() {
+    use cefas_control::{ControlError, Controller};
+    use cefas_lti::LtiError;
+    use cefas_plant::{params::PlantParams, Line, PlantError};
+    struct Hold(f64);
+    impl Controller for Hold {
+        fn n_measurements(&self) -> usize {
+            1
+        }
+        fn n_controls(&self) -> usize {
+            1
+        }
+        fn sample_time(&self) -> f64 {
+            0.01
+        }
+        fn reset(&mut self) {}
+        fn update(&mut self, _t: f64, _r: &[f64], _y: &[f64], u: &mut [f64]) {
+            u[0] = self.0;
+        }
+        fn name(&self) -> String {
+            "hold".into()
+        }
+    }
+    let mut line = Line::new(&PlantParams::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    // 10 V drives the load down at about 31 mm/s: past the bite limit within a second
+    let err = simulate(
+        &mut line,
+        &mut Hold(10.0),
+        &[Reference::step(0.0, 0.0)],
+        &SimOptions::new(5.0).limits(-10.0, 10.0),
+        &mut rng,
+    )
+    .unwrap_err();
+    let ControlError::Lti(LtiError::Plant(failure)) = &err else {
+        panic!("expected a plant failure, got {err:?}")
+    };
+    match failure.error().downcast_ref::<PlantError>() {
+        Some(PlantError::BiteRefused { draft, max_draft, .. }) => assert!(draft > max_draft),
+        other => panic!("expected a refused bite, got {other:?}"),
     }
 }

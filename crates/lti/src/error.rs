@@ -71,6 +71,46 @@ pub enum LtiError {
     /// A model file could not be parsed.
     #[error("model file: {0}")]
     Parse(String),
+    /// A plant model failed while it was stepped (a refused bite, a closed gap, a melted strip...): the plant
+    /// crate's typed error is kept as the source, so a caller can downcast it and read its figures.
+    #[error("plant: {0}")]
+    Plant(PlantFailure),
+}
+
+/// A plant's own error carried through the [`crate::Plant`] contract without flattening it to text.
+///
+/// `source()` (and [`PlantFailure::error`]) give the original typed error; two failures compare equal when
+/// their messages do (so that [`LtiError`] stays `PartialEq`).
+#[derive(Debug, Clone)]
+pub struct PlantFailure(pub std::sync::Arc<dyn std::error::Error + Send + Sync + 'static>);
+
+impl PlantFailure {
+    /// Wraps a plant error.
+    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> Self {
+        PlantFailure(std::sync::Arc::new(e))
+    }
+    /// The original error (downcast it to the plant crate's error type to read its fields).
+    pub fn error(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        self.0.as_ref()
+    }
+}
+
+impl std::fmt::Display for PlantFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for PlantFailure {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(self.0.as_ref())
+    }
+}
+
+impl PartialEq for PlantFailure {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.to_string() == other.0.to_string()
+    }
 }
 
 /// Result alias of `cefas-lti`.

@@ -7,6 +7,7 @@
 //!
 //! Conventions follow MATLAB and python-control: polynomial coefficients in descending powers, matrices
 //! row-major in files, negative feedback by default.
+#![doc = include_str!("../README.md")]
 
 pub mod analysis;
 pub mod balance;

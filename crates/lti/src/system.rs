@@ -34,6 +34,37 @@ pub trait Plant {
     }
 }
 
+/// A boxed plant is a plant, so one loop or environment type can hold whichever plant a registry built.
+impl<P: Plant + ?Sized> Plant for Box<P> {
+    fn n_inputs(&self) -> usize {
+        (**self).n_inputs()
+    }
+    fn n_outputs(&self) -> usize {
+        (**self).n_outputs()
+    }
+    fn n_states(&self) -> usize {
+        (**self).n_states()
+    }
+    fn state(&self) -> &[f64] {
+        (**self).state()
+    }
+    fn time(&self) -> f64 {
+        (**self).time()
+    }
+    fn reset(&mut self, x0: Option<&[f64]>) -> Result<()> {
+        (**self).reset(x0)
+    }
+    fn step(&mut self, u: &[f64], dt: f64) -> Result<()> {
+        (**self).step(u, dt)
+    }
+    fn output(&self, y: &mut [f64]) {
+        (**self).output(y)
+    }
+    fn output_names(&self) -> Vec<String> {
+        (**self).output_names()
+    }
+}
+
 /// An [`Ss`] model as an exact (zoh) [`Plant`]. Allocation happens only when `dt` changes.
 #[derive(Debug, Clone)]
 pub struct SsPlant {

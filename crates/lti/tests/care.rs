@@ -11,15 +11,7 @@ fn load(name: &str) -> Value {
     serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap()
 }
 
-fn mat(v: &Value) -> Mat {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
-        .collect();
-    linalg::from_rows("m", &rows).unwrap()
-}
+use cefas_testkit::fixture_mat as mat;
 
 /// scipy's residual `X A + A^T X + Q - X B R^-1 B^T X` (not symmetrized), computed independently of the solver.
 fn scipy_residual(a: &Mat, b: &Mat, q: &Mat, r: &Mat, x: &Mat) -> Mat {

@@ -7,23 +7,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 
-fn mat(v: &Value) -> Mat {
-    let rows: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
-        .collect();
-    linalg::from_rows("m", &rows).unwrap()
-}
+use cefas_testkit::fixture_mat as mat;
 
 fn random(rng: &mut impl Rng, n: usize) -> Mat {
     Mat::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
 }
 
-fn rel(a: &Mat, b: &Mat) -> f64 {
-    linalg::norm_fro(&(a - b)) / linalg::norm_fro(b).max(1e-300)
-}
+use cefas_testkit::rel_fro as rel;
 
 #[test]
 fn lyapunov_residuals_vanish() {

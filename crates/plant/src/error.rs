@@ -90,7 +90,7 @@ impl From<PlantError> for cefas_lti::LtiError {
     fn from(e: PlantError) -> Self {
         match e {
             PlantError::Lti(l) => l,
-            other => cefas_lti::LtiError::invalid("plant", other.to_string()),
+            other => cefas_lti::LtiError::Plant(cefas_lti::error::PlantFailure::new(other)),
         }
     }
 }

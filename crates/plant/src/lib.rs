@@ -6,16 +6,20 @@
 //! - [`line`]: actuator + gap + rolling coupled as one [`cefas_lti::Plant`];
 //! - [`linearize`]: trim and Jacobian linearization of the line;
 //! - [`structure`]: naive and scaled rank tests and per-mode PBH tests;
-//! - [`catalog`]: tf051, tf71, tf21_sys and tf71_LA.
+//! - [`catalog`]: tf051, tf71, tf21_sys and tf71_LA;
+//! - [`registry`]: every built-in plant once (name, builder, linear model, units, time scale).
 //!
 //! The physics, the equations and every deviation from the thesis are in `docs/model.md`.
+#![doc = include_str!("../README.md")]
 
 pub mod actuator;
 pub mod catalog;
 pub mod error;
 pub mod line;
 pub mod linearize;
+pub mod open_loop;
 pub mod params;
+pub mod registry;
 pub mod rolling;
 pub mod structure;
 

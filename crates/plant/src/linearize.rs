@@ -117,3 +117,37 @@ pub fn linearize(line: &Line, trim: &Trim) -> Result<Ss> {
     c[(0, act.position_index())] = trim.slope;
     Ok(Ss::new(a, b, c, Mat::zeros(1, 1))?)
 }
+
+/// The line's linearization about `trim` reduced to what a controller at a 0.1 s sample sees: besides the
+/// actuator's fast electrical and hydraulic modes (above 100 rad/s, gone within one sample) the Jacobian has an
+/// integrator and a lightly damped pair, so the model is `K ωₙ² / (s (s² + 2ζωₙ s + ωₙ²))` with the velocity
+/// gain `K = lim s→0 s G(s)` (evaluated at `s = 1e-3`) and the pair the slowest complex eigenvalues of the
+/// Jacobian (the full 7-state model is too stiff for the discrete Riccati solvers at 0.1 s). Returns the model
+/// (output units per volt) and a description.
+pub fn reduced_model(line: &Line, trim: &Trim) -> Result<(cefas_lti::Tf, String)> {
+    use cefas_lti::linalg;
+    let ss = linearize(line, trim)?;
+    let n = ss.n_states();
+    let s0 = 1e-3;
+    let m = &linalg::scale(&linalg::eye(n), s0) - ss.a();
+    let x = linalg::solve(&m, ss.b())?;
+    let k = s0 * (ss.c() * &x)[(0, 0)];
+    let pair = linalg::eigenvalues(ss.a())?
+        .into_iter()
+        .filter(|l| l.im > 0.0)
+        .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .ok_or_else(|| PlantError::TrimFailed {
+            target: trim.target,
+            residual: 0.0,
+            reason: "the linearization has no oscillatory mode to keep".into(),
+        })?;
+    let wn2 = pair.norm() * pair.norm();
+    let g = cefas_lti::Tf::new(&[k * wn2], &[1.0, -2.0 * pair.re, wn2, 0.0])?;
+    Ok((
+        g,
+        format!(
+            "line linearized about {} (output units), reduced to {k:.1} per (V s) x mode {:.2}±{:.2}j rad/s",
+            trim.target, pair.re, pair.im
+        ),
+    ))
+}

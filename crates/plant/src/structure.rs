@@ -100,46 +100,11 @@ fn ctrb(a: &Mat, b: &Mat, normalize: bool) -> Mat {
 }
 
 /// Diagonal balancing of `A` (LAPACK `gebal` scaling step, powers of two): returns `d` with
-/// `D^{-1} A D` balanced.
+/// `D^{-1} A D` balanced. A thin adapter over the LTI core's one balancing kernel
+/// ([`cefas_lti::poly::balance_in_place`]).
 pub fn balance_diag(a: &Mat) -> Vec<f64> {
-    let n = a.nrows();
-    let mut d = vec![1.0; n];
     let mut m = a.clone();
-    for _ in 0..100 {
-        let mut converged = true;
-        for i in 0..n {
-            let c: f64 = (0..n).filter(|&k| k != i).map(|k| m[(k, i)].abs()).sum();
-            let r: f64 = (0..n).filter(|&k| k != i).map(|k| m[(i, k)].abs()).sum();
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            let mut f = 1.0;
-            let s = c + r;
-            let (mut cc, mut rr) = (c, r);
-            while cc < rr / 2.0 {
-                cc *= 2.0;
-                rr /= 2.0;
-                f *= 2.0;
-            }
-            while cc >= rr * 2.0 {
-                cc /= 2.0;
-                rr *= 2.0;
-                f /= 2.0;
-            }
-            if (cc + rr) < 0.95 * s {
-                converged = false;
-                d[i] *= f;
-                for k in 0..n {
-                    m[(k, i)] *= f;
-                    m[(i, k)] /= f;
-                }
-            }
-        }
-        if converged {
-            break;
-        }
-    }
-    d
+    cefas_lti::poly::balance_in_place(&mut m)
 }
 
 fn complex_embed(re: &Mat, im: &Mat) -> Mat {

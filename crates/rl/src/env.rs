@@ -311,6 +311,10 @@ impl<P: Plant> ThesisEnv<P> {
     pub fn plant(&self) -> &P {
         &self.plant
     }
+    /// The plant and the parameters, giving the environment up.
+    pub fn into_parts(self) -> (P, EnvParams) {
+        (self.plant, self.params)
+    }
     /// The current reference (MPa).
     pub fn reference(&self) -> f64 {
         self.reference
@@ -416,44 +420,5 @@ impl<P: Plant> Env for ThesisEnv<P> {
             terminated,
             truncated,
         })
-    }
-}
-
-/// Any plant behind a box, as a [`Plant`] (so one environment type holds whichever plant a command line chose).
-pub struct BoxedPlant(pub Box<dyn Plant>);
-
-impl std::fmt::Debug for BoxedPlant {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "BoxedPlant({} states)", self.0.n_states())
-    }
-}
-
-impl Plant for BoxedPlant {
-    fn n_inputs(&self) -> usize {
-        self.0.n_inputs()
-    }
-    fn n_outputs(&self) -> usize {
-        self.0.n_outputs()
-    }
-    fn n_states(&self) -> usize {
-        self.0.n_states()
-    }
-    fn state(&self) -> &[f64] {
-        self.0.state()
-    }
-    fn time(&self) -> f64 {
-        self.0.time()
-    }
-    fn reset(&mut self, x0: Option<&[f64]>) -> cefas_lti::Result<()> {
-        self.0.reset(x0)
-    }
-    fn step(&mut self, u: &[f64], dt: f64) -> cefas_lti::Result<()> {
-        self.0.step(u, dt)
-    }
-    fn output(&self, y: &mut [f64]) {
-        self.0.output(y)
-    }
-    fn output_names(&self) -> Vec<String> {
-        self.0.output_names()
     }
 }

@@ -37,6 +37,9 @@ pub enum RlError {
     /// The plant failed to advance.
     #[error("plant: {0}")]
     Plant(#[from] cefas_lti::LtiError),
+    /// The closed loop of `cefas-control` refused or failed a rollout.
+    #[error("closed loop: {0}")]
+    Loop(#[from] cefas_control::ControlError),
     /// A checkpoint file is unreadable or belongs to another configuration.
     #[error("checkpoint {path}: {reason}")]
     Checkpoint {

@@ -8,9 +8,11 @@
 //! - [`ddpg`] and [`td3`]: the agent and its parameter struct, TD3 as an option;
 //! - [`train`]: episodes, stop criteria, logs, checkpoints and bit-identical resumption;
 //! - [`evaluate`]: deterministic rollouts and their metrics, the evaluation callback's evaluator;
-//! - [`presets`]: the plant-specific defaults of `cefas train`.
 //!
-//! It depends only on `cefas-lti`: plants come in through the `Plant` trait (the binary wires the plant catalog).
+//! It depends on `cefas-lti` and `cefas-control` and knows no plant by name: plants come in through the `Plant`
+//! trait, the trained policy runs as a `Controller` in `cefas-control`'s one closed loop, and the per-plant
+//! presets live in the study (`cefas-thesis`).
+#![doc = include_str!("../README.md")]
 
 pub mod adam;
 pub mod ddpg;
@@ -19,7 +21,6 @@ pub mod error;
 pub mod evaluate;
 pub mod mlp;
 pub mod noise;
-pub mod presets;
 pub mod replay;
 pub mod td3;
 pub mod train;
@@ -27,5 +28,5 @@ pub mod train;
 pub use ddpg::{Agent, Algorithm, DdpgParams};
 pub use env::{Env, EnvParams, RewardParams, StepResult, ThesisEnv};
 pub use error::{Result, RlError};
-pub use evaluate::{Metrics, Policy, PolicyEvaluator, PolicyRuntime, Summary, ThesisEvaluator};
+pub use evaluate::{Policy, PolicyEvaluator, PolicyRuntime, ThesisEvaluator};
 pub use train::{RunOptions, StopReason, TrainParams, Trainer};

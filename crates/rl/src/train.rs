@@ -19,7 +19,7 @@
 //! set ([`Trainer::set_evaluator`]), the deterministic policy is scored every `K` episodes and after the last one
 //! on a fixed evaluation set (for the thesis environment, [`ThesisEvaluator`](crate::evaluate::ThesisEvaluator):
 //! `eval_references` references drawn with `eval_seed`). The best policy so far — fewest terminations, then lowest
-//! mean steady-state error, then lowest mean IAE ([`Summary::is_better_than`]) — is kept, written as `policy.json`
+//! mean steady-state error, then lowest mean IAE ([`TrackingSummary::is_better_than`]) — is kept, written as `policy.json`
 //! and stored in the checkpoint, so a resumed run keeps it. Evaluation draws nothing from the training generator:
 //! the networks are the same with and without it.
 //!
@@ -39,9 +39,10 @@ use crate::adam::Adam;
 use crate::ddpg::{Agent, DdpgParams};
 use crate::env::Env;
 use crate::error::{Result, RlError};
-use crate::evaluate::{Policy, PolicyEvaluator, Summary};
+use crate::evaluate::{Policy, PolicyEvaluator};
 use crate::noise::OuNoise;
 use crate::replay::ReplayBuffer;
+use cefas_control::TrackingSummary;
 
 /// Training options.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -138,7 +139,7 @@ pub struct EvalRecord {
     /// Environment steps trained.
     pub total_steps: u64,
     /// Its figures on the evaluation set.
-    pub summary: Summary,
+    pub summary: TrackingSummary,
     /// It became the best policy so far.
     pub best: bool,
 }
@@ -149,7 +150,7 @@ pub struct BestPolicy {
     /// Episodes trained when it was evaluated.
     pub episode: usize,
     /// Its figures on the evaluation set.
-    pub summary: Summary,
+    pub summary: TrackingSummary,
     /// The actor.
     pub policy: Policy,
 }

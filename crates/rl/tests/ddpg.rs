@@ -3,8 +3,9 @@
 
 mod common_plants;
 
-use cefas_rl::evaluate::{metrics, rollout};
+use cefas_rl::evaluate::rollout;
 use cefas_rl::train::{RunOptions, TrainParams, Trainer};
+use cefas_rl::PolicyRuntime;
 use cefas_rl::{Agent, Algorithm, DdpgParams, EnvParams, ThesisEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -144,11 +145,18 @@ fn invalid_parameters_name_the_field() {
 }
 
 /// Mean |e| over the last 10 % of short rollouts at fixed references.
-fn tracking_error(env: &mut ThesisEnv<cefas_lti::SsPlant>, t: &Trainer<ThesisEnv<cefas_lti::SsPlant>>) -> f64 {
-    let pol = t.policy();
+fn tracking_error(ep: &EnvParams, t: &Trainer<ThesisEnv<cefas_lti::SsPlant>>) -> f64 {
+    let mut rt = PolicyRuntime::new(t.policy(), ep.clone()).unwrap();
+    let mut plant = common_plants::tf21();
     let refs = [25.0, 40.0, 55.0, 70.0];
     refs.iter()
-        .map(|&r| metrics(&rollout(env, &pol, r).unwrap()).steady_state_error_pct)
+        .map(|&r| {
+            rollout(&mut plant, &mut rt, ep, r, None)
+                .unwrap()
+                .tracking(0)
+                .unwrap()
+                .steady_state_error_pct
+        })
         .sum::<f64>()
         / 4.0
 }
@@ -160,7 +168,6 @@ fn short_seeded_training_improves_tracking() {
         ..EnvParams::default()
     };
     let env = ThesisEnv::new(common_plants::tf21(), ep.clone()).unwrap();
-    let mut eval_env = ThesisEnv::new(common_plants::tf21(), ep).unwrap();
     let tp = TrainParams {
         max_episodes: 40,
         window: 5,
@@ -169,11 +176,11 @@ fn short_seeded_training_improves_tracking() {
         ..TrainParams::default()
     };
     let mut t = Trainer::new(env, DdpgParams::default(), tp, 3).unwrap();
-    let before = tracking_error(&mut eval_env, &t);
+    let before = tracking_error(&ep, &t);
     let first: f64 = t.log.iter().map(|r| r.reward).sum();
     assert_eq!(first, 0.0);
     t.train(&RunOptions::default()).unwrap();
-    let after = tracking_error(&mut eval_env, &t);
+    let after = tracking_error(&ep, &t);
     let early = t.log[..5].iter().map(|r| r.reward).sum::<f64>() / 5.0;
     let late = t.log[35..].iter().map(|r| r.reward).sum::<f64>() / 5.0;
     eprintln!("steady-state error {before:.2} % -> {after:.2} %, episode reward {early:.1} -> {late:.1}");

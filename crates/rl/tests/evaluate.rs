@@ -1,40 +1,12 @@
-//! Evaluation: metrics on hand-made trajectories, and the policy run as a controller (`PolicyRuntime`) reproduces
-//! the environment rollout exactly.
+//! Evaluation: the policy run as a controller (`PolicyRuntime`) in the one closed loop of `cefas-control`
+//! reproduces the training environment's episode exactly (same voltages, same pressures, bit for bit).
 
 mod common_plants;
 
-use cefas_lti::Plant;
-use cefas_rl::evaluate::{metrics, rollout, summarize, Trajectory};
-use cefas_rl::{Agent, DdpgParams, EnvParams, Policy, PolicyRuntime, ThesisEnv};
+use cefas_rl::evaluate::rollout;
+use cefas_rl::{Agent, DdpgParams, Env, EnvParams, Policy, PolicyRuntime, ThesisEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-#[test]
-fn metrics_of_a_known_trajectory() {
-    // 0, 5, 11, 10.5, 10, 10, ... at r = 10, Ts = 1, horizon 20
-    let mut y = vec![0.0, 5.0, 11.0, 10.5];
-    y.extend(std::iter::repeat_n(10.0, 17));
-    let tr = Trajectory {
-        sample_time: 1.0,
-        reference: 10.0,
-        y,
-        u: vec![0.0; 20],
-        terminated: false,
-        horizon: 20,
-    };
-    let m = metrics(&tr);
-    assert!((m.iae - (5.0 + 1.0 + 0.5)).abs() < 1e-12);
-    assert!((m.overshoot_pct - 10.0).abs() < 1e-12);
-    // |e| > 0.2 last at index 3 (0.5): settled from t = 4
-    assert_eq!(m.settling_time, Some(4.0));
-    assert_eq!(m.steady_state_error, 0.0);
-    let mut t2 = tr.clone();
-    t2.terminated = true;
-    let m2 = metrics(&t2);
-    assert!(m2.terminated && m2.settling_time.is_none() && m2.steady_state_error_pct.is_infinite());
-    let s = summarize(&[m, m2]);
-    assert_eq!((s.n, s.terminations, s.settled), (2, 1, 1));
-}
 
 #[test]
 fn policy_runtime_reproduces_the_environment_rollout() {
@@ -46,22 +18,31 @@ fn policy_runtime_reproduces_the_environment_rollout() {
         0.0, 1.0, 0.0, 0.1, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0,
     ];
     let ep = EnvParams::default();
+    // the training environment, stepped with the deterministic actor
     let mut env = ThesisEnv::new(common_plants::tf21(), ep.clone()).unwrap();
-    let tr = rollout(&mut env, &policy, 42.0).unwrap();
-    assert!(!tr.terminated);
+    let mut net = policy.network().unwrap();
+    let mut obs = [0.0; 3];
+    env.reset_to(42.0, &mut obs).unwrap();
+    let mut y_env = vec![env.pressure()];
+    let mut u_env = vec![];
+    for _ in 0..env.max_steps() {
+        let a = net.forward(&policy.params, &obs, 1)[0];
+        let st = env.step(&[a], &mut obs).unwrap();
+        u_env.push(env.voltage());
+        y_env.push(env.pressure());
+        assert!(!st.terminated);
+    }
+    // the same policy in the one closed loop
     let mut rt = PolicyRuntime::new(policy.clone(), ep.clone()).unwrap();
     let mut plant = common_plants::tf21();
-    plant.reset(None).unwrap();
-    let mut y = [0.0];
-    plant.output(&mut y);
-    for k in 0..tr.u.len() {
-        let u = rt.voltage(42.0, y[0] * ep.output_gain);
-        assert_eq!(u, tr.u[k], "sample {k}");
-        plant.step(&[u], ep.sample_time).unwrap();
-        plant.output(&mut y);
-        assert_eq!(y[0] * ep.output_gain, tr.y[k + 1]);
+    let run = rollout(&mut plant, &mut rt, &ep, 42.0, None).unwrap();
+    assert!(!run.terminated);
+    assert_eq!(run.y[0].len(), y_env.len());
+    for k in 0..u_env.len() {
+        assert_eq!(run.u[0][k], u_env[k], "voltage at sample {k}");
+        assert_eq!(run.y[0][k + 1], y_env[k + 1], "pressure at sample {}", k + 1);
     }
-    let m = metrics(&tr);
+    let m = run.tracking(0).unwrap();
     assert!(m.steady_state_error_pct < 1.0, "{m:?}");
     // the policy file round-trips exactly
     let s = serde_json::to_string(&policy).unwrap();

@@ -179,7 +179,7 @@ fn killed_and_resumed_keeps_the_best_policy() {
 
 #[test]
 fn summary_ordering_and_json_round_trip() {
-    let s = |terminations, sse: f64, iae| cefas_rl::Summary {
+    let s = |terminations, sse: f64, iae| cefas_control::TrackingSummary {
         n: 4,
         terminations,
         mean_steady_state_error_pct: sse,
@@ -195,7 +195,7 @@ fn summary_ordering_and_json_round_trip() {
     assert!(!s(0, 1.0, 1.0).is_better_than(&s(0, 1.0, 1.0)));
     assert!(s(0, 1.0, 1.0).meets(2.0) && !s(0, 2.5, 1.0).meets(2.0) && !s(1, 1.0, 1.0).meets(2.0));
     let x = s(3, f64::INFINITY, 7.5);
-    let back: cefas_rl::Summary = serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap();
+    let back: cefas_control::TrackingSummary = serde_json::from_str(&serde_json::to_string(&x).unwrap()).unwrap();
     assert!(back.mean_steady_state_error_pct.is_infinite() && back.mean_settling_time.is_nan());
     assert_eq!((back.terminations, back.mean_iae), (3, 7.5));
 }

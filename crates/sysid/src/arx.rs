@@ -9,7 +9,7 @@ use cefas_lti::{linalg, Mat, Tf};
 
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
-use crate::fit::{metrics, Metrics};
+use crate::fit::{metrics, FitMetrics};
 use crate::lsq::lstsq;
 
 /// An estimated ARX model.
@@ -28,11 +28,11 @@ pub struct ArxModel {
     /// Noise variance estimate.
     pub noise_variance: f64,
     /// Fit figures of the one-step-ahead prediction on the estimation data.
-    pub metrics: Metrics,
+    pub metrics: FitMetrics,
 }
 
 /// Filters `x` by `b(q^-1)/a(q^-1)` (`a[0] = 1`, coefficients of `q^0, q^-1, ...`), zero initial state.
-pub fn filter(b: &[f64], a: &[f64], x: &[f64]) -> Vec<f64> {
+pub fn lfilter(b: &[f64], a: &[f64], x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; x.len()];
     for k in 0..x.len() {
         let mut s = 0.0;
@@ -72,7 +72,7 @@ impl ArxModel {
 
     /// Simulated output for input `u` (zero initial state).
     pub fn simulate(&self, u: &[f64]) -> Vec<f64> {
-        filter(&self.b_full(), &self.a, u)
+        lfilter(&self.b_full(), &self.a, u)
     }
 
     /// `k`-step-ahead prediction of `y` (`k = 1` the one-step predictor; measured outputs up to `t - k`).

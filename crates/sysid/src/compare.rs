@@ -12,10 +12,10 @@
 use cefas_lti::{poly, Tf};
 use serde::Serialize;
 
-use crate::arx::filter;
+use crate::arx::lfilter;
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
-use crate::fit::{metrics, Metrics};
+use crate::fit::{metrics, FitMetrics};
 use crate::tfest::{delay_signal, Discretized, InitialCondition};
 
 /// The 99 % two-sided normal quantile.
@@ -55,7 +55,7 @@ pub fn simulate_tf(tf: &Tf, delay: usize, u: &[f64], ts: f64, fit_to: Option<&[f
     } else {
         let mut b = vec![0.0; den.len() - num.len()];
         b.extend_from_slice(&num);
-        Ok(filter(&b, &den, &ud))
+        Ok(lfilter(&b, &den, &ud))
     }
 }
 
@@ -65,7 +65,7 @@ pub struct Comparison {
     /// Model output per experiment.
     pub yhat: Vec<Vec<f64>>,
     /// Figures over all experiments.
-    pub metrics: Metrics,
+    pub metrics: FitMetrics,
 }
 
 /// Compares a SISO transfer function with input delay to SISO data (initial state per `ic`); `n_params` is the

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 /// Fit figures of one model on one data set.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Metrics {
+pub struct FitMetrics {
     /// Fit in percent (NRMSE).
     pub fit: f64,
     /// Mean squared error.
@@ -57,7 +57,7 @@ pub fn fit_percent(y: &[&[f64]], yhat: &[&[f64]]) -> f64 {
 }
 
 /// All figures for a single-output model with `n_params` free parameters.
-pub fn metrics(y: &[&[f64]], yhat: &[&[f64]], n_params: usize) -> Metrics {
+pub fn metrics(y: &[&[f64]], yhat: &[&[f64]], n_params: usize) -> FitMetrics {
     let n: usize = y.iter().map(|s| s.len()).sum();
     let sse: f64 = y
         .iter()
@@ -74,7 +74,7 @@ pub fn metrics(y: &[&[f64]], yhat: &[&[f64]], n_params: usize) -> Metrics {
     };
     let base = nf * v.ln() + nf * ((2.0 * std::f64::consts::PI).ln() + 1.0);
     let aic = base + 2.0 * d;
-    Metrics {
+    FitMetrics {
         fit: fit_percent(y, yhat),
         mse: v,
         fpe,

@@ -4,6 +4,7 @@
 //! analysis, cross-validation and order sweeps.
 //!
 //! The signals are plain `Vec<f64>`; models are `cefas_lti` types ([`cefas_lti::Tf`], [`cefas_lti::Ss`]).
+#![doc = include_str!("../README.md")]
 
 pub mod arx;
 pub mod compare;
@@ -20,5 +21,5 @@ pub mod tfest;
 
 pub use data::IdData;
 pub use error::{Result, SysidError};
-pub use fit::Metrics;
+pub use fit::FitMetrics;
 pub use tfest::{tfest, TfEstimate, TfestOptions};

@@ -48,3 +48,31 @@ pub fn lstsq(what: &str, a: &Mat, b: &[f64]) -> Result<(Vec<f64>, f64)> {
     }
     Ok((out, rc))
 }
+
+/// Marquardt's column scaling of a Jacobian: the Euclidean norm of each column, floored at 1e-12.
+pub fn marquardt_scaling(jac: &Mat) -> Vec<f64> {
+    let (n_s, p) = (jac.nrows(), jac.ncols());
+    (0..p)
+        .map(|i| (0..n_s).map(|k| jac[(k, i)].powi(2)).sum::<f64>().sqrt().max(1e-12))
+        .collect()
+}
+
+/// The one Levenberg-Marquardt step of the crate: `s = argmin ||J s - r||² + λ ||D s||²` with `D = diag(d)`
+/// (Marquardt 1963; Nocedal & Wright, *Numerical Optimization*, sec. 10.3), solved as the least-squares
+/// problem `[J; sqrt(λ) D] s = [r; 0]` by [`lstsq`] (no normal equations).
+pub fn lm_step(what: &str, jac: &Mat, r: &[f64], d: &[f64], lambda: f64) -> Result<Vec<f64>> {
+    let (n_s, p) = (jac.nrows(), jac.ncols());
+    let sl = lambda.sqrt();
+    let aug = Mat::from_fn(n_s + p, p, |i, c| {
+        if i < n_s {
+            jac[(i, c)]
+        } else if i - n_s == c {
+            sl * d[c]
+        } else {
+            0.0
+        }
+    });
+    let mut rhs = r.to_vec();
+    rhs.extend(std::iter::repeat_n(0.0, p));
+    Ok(lstsq(what, &aug, &rhs)?.0)
+}

@@ -17,7 +17,7 @@ use cefas_lti::{linalg, Mat, Ss};
 
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
-use crate::fit::{metrics, Metrics};
+use crate::fit::{metrics, FitMetrics};
 use crate::lsq::lstsq;
 
 /// Subspace weighting.
@@ -65,7 +65,7 @@ pub struct N4sidResult {
     /// Estimated initial state of the first experiment.
     pub x0: Vec<f64>,
     /// Simulation fit figures on the data (first output).
-    pub metrics: Metrics,
+    pub metrics: FitMetrics,
 }
 
 /// Order at the largest logarithmic gap of `sv` (ignoring values below `1e-12 sv[0]`), at least 1.

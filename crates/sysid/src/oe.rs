@@ -7,11 +7,11 @@
 
 use cefas_lti::{linalg, poly, Mat, Tf, C64};
 
-use crate::arx::{arx, filter};
+use crate::arx::{arx, lfilter};
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
-use crate::fit::{metrics, Metrics};
-use crate::lsq::lstsq;
+use crate::fit::{metrics, FitMetrics};
+use crate::lsq::{lm_step, marquardt_scaling};
 
 /// An estimated OE model.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +27,7 @@ pub struct OeModel {
     /// Standard errors of `[b.., f_1..]`.
     pub std_errors: Vec<f64>,
     /// Simulation fit figures on the estimation data.
-    pub metrics: Metrics,
+    pub metrics: FitMetrics,
     /// Iterations done.
     pub iterations: usize,
 }
@@ -41,7 +41,7 @@ impl OeModel {
 
     /// Simulated output (zero initial state).
     pub fn simulate(&self, u: &[f64]) -> Vec<f64> {
-        filter(&self.b_full(), &self.f, u)
+        lfilter(&self.b_full(), &self.f, u)
     }
 
     /// Discrete transfer function in descending powers of `z`.
@@ -90,7 +90,7 @@ pub fn oe(data: &IdData, nb: usize, nf: usize, nk: usize) -> Result<OeModel> {
     let sim = |b: &[f64], f: &[f64]| -> Vec<Vec<f64>> {
         let mut bf = vec![0.0; nk];
         bf.extend_from_slice(b);
-        exps.iter().map(|(_, u)| filter(&bf, f, u)).collect()
+        exps.iter().map(|(_, u)| lfilter(&bf, f, u)).collect()
     };
     let cost_of = |yh: &[Vec<f64>]| -> f64 {
         exps.iter()
@@ -107,8 +107,8 @@ pub fn oe(data: &IdData, nb: usize, nf: usize, nk: usize) -> Result<OeModel> {
         it += 1;
         let mut row = 0;
         for ((_, u), h) in exps.iter().zip(&yh) {
-            let uf = filter(&[1.0], &f, u);
-            let hf = filter(&[1.0], &f, h);
+            let uf = lfilter(&[1.0], &f, u);
+            let hf = lfilter(&[1.0], &f, h);
             for k in 0..u.len() {
                 for i in 0..nb {
                     let lag = nk + i;
@@ -125,24 +125,10 @@ pub fn oe(data: &IdData, nb: usize, nf: usize, nk: usize) -> Result<OeModel> {
             .zip(&yh)
             .flat_map(|((y, _), h)| y.iter().zip(h).map(|(a, b)| a - b))
             .collect();
-        let d: Vec<f64> = (0..p)
-            .map(|i| (0..n_s).map(|k| jac[(k, i)].powi(2)).sum::<f64>().sqrt().max(1e-12))
-            .collect();
+        let d = marquardt_scaling(&jac);
         let mut improved = false;
         while lambda < 1e12 {
-            let sl = lambda.sqrt();
-            let aug = Mat::from_fn(n_s + p, p, |i, c| {
-                if i < n_s {
-                    jac[(i, c)]
-                } else if i - n_s == c {
-                    sl * d[c]
-                } else {
-                    0.0
-                }
-            });
-            let mut rhs = r.clone();
-            rhs.extend(std::iter::repeat_n(0.0, p));
-            if let Ok((step, _)) = lstsq("oe step", &aug, &rhs) {
+            if let Ok(step) = lm_step("oe step", &jac, &r, &d, lambda) {
                 let nb2: Vec<f64> = b.iter().zip(&step[..nb]).map(|(a, s)| a + s).collect();
                 let mut nf2 = f.clone();
                 for j in 0..nf {

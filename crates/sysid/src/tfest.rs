@@ -30,8 +30,8 @@ use serde::Serialize;
 
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
-use crate::fit::{metrics, Metrics};
-use crate::lsq::lstsq;
+use crate::fit::{metrics, FitMetrics};
+use crate::lsq::{lm_step, marquardt_scaling};
 
 /// Initial state of the simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -105,7 +105,7 @@ pub struct TfEstimate {
     /// Estimated noise variance `SSE / (N - p - n_x0)`.
     pub noise_variance: f64,
     /// Fit figures on the estimation data.
-    pub metrics: Metrics,
+    pub metrics: FitMetrics,
     /// Fit (%) of the SRIVC initial model.
     pub init_fit: f64,
     /// Levenberg-Marquardt iterations done.
@@ -362,7 +362,6 @@ impl Problem {
     /// Levenberg-Marquardt on the simulation error. Returns (θ, cost, iterations, converged).
     fn refine(&self, theta0: &[f64], opts: &TfestOptions) -> (Vec<f64>, f64, usize, bool) {
         let n_s = self.n_samples();
-        let p = self.n_params();
         let y = self.y_all();
         let mut theta = theta0.to_vec();
         self.constrain(&mut theta);
@@ -378,25 +377,11 @@ impl Problem {
         'outer: while it < opts.max_iterations {
             it += 1;
             let Some(jac) = self.jacobian(&theta, &yhat) else { break };
-            let d: Vec<f64> = (0..p)
-                .map(|i| (0..n_s).map(|k| jac[(k, i)].powi(2)).sum::<f64>().sqrt().max(1e-12))
-                .collect();
+            let d = marquardt_scaling(&jac);
             let r: Vec<f64> = (0..n_s).map(|k| y[k] - yhat[k]).collect();
             loop {
-                let sl = lambda.sqrt();
-                let aug = Mat::from_fn(n_s + p, p, |i, c| {
-                    if i < n_s {
-                        jac[(i, c)]
-                    } else if i - n_s == c {
-                        sl * d[c]
-                    } else {
-                        0.0
-                    }
-                });
-                let mut rhs = r.clone();
-                rhs.extend(std::iter::repeat_n(0.0, p));
-                let step = match lstsq("Levenberg-Marquardt step", &aug, &rhs) {
-                    Ok((s, _)) => s,
+                let step = match lm_step("Levenberg-Marquardt step", &jac, &r, &d, lambda) {
+                    Ok(s) => s,
                     Err(_) => {
                         lambda *= 10.0;
                         if lambda > 1e12 {

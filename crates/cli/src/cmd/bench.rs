@@ -11,8 +11,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 
-use super::train::build_plant;
 use crate::common::{input_error, jf, print_json, CommonArgs};
+use cefas_thesis::study::plants::study_plant;
 
 /// Arguments of `cefas bench`.
 #[derive(Debug, clap::Args)]
@@ -49,7 +49,7 @@ fn bench_rl(a: RlArgs) -> anyhow::Result<()> {
         return Err(input_error("--steps must be positive"));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut env = ThesisEnv::new(build_plant("tf21_sys")?, EnvParams::default())?;
+    let mut env = ThesisEnv::new(study_plant("tf21_sys")?.build()?, EnvParams::default())?;
     let params = DdpgParams::default();
     let mut agent = Agent::new(params.clone(), 3, 1, &mut rng)?;
     let (mut o, mut o2, mut act) = ([0.0; 3], [0.0; 3], [0.0; 1]);

@@ -1,4 +1,5 @@
-//! `cefas compare`: every controller on every thesis plant, table 5.2's columns side by side.
+//! `cefas compare`: every controller on every thesis plant, table 5.2's columns side by side
+//! (`cefas_thesis::study::table_5_2`).
 //!
 //! Plants: the line linearized at a trim pressure (LTI closed loop) and the nonlinear line (sampled PID with the
 //! ±10 V supply limit and the stroke end stops, a step of `--step-percent` of the trim pressure), and the
@@ -7,14 +8,7 @@
 //! degrees). The line's output here is in MPa (cefas-plant's default gain 1e-6), so the thesis' line gains,
 //! which act on Pa, are multiplied by 1e6.
 
-use cefas_control::pid::{AntiWindup, DiscretePid, DiscretePidParams};
-use cefas_control::pidtune::{analyze_loop, pidtune};
-use cefas_control::sim::closed_loop_step_info;
-use cefas_control::{simulate, PidGains, PidType, Reference, SimOptions, TuneOptions};
-use cefas_lti::{Plant, Tf};
-use cefas_plant::linearize::{linearize, trim};
-use cefas_plant::{catalog, line::Line, params::PlantParams};
-use rand::SeedableRng;
+use cefas_thesis::study::table_5_2::{rows, table, TABLE_KEYS};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
@@ -46,196 +40,6 @@ struct Config {
     pressure: Option<f64>,
     step_percent: Option<f64>,
     ts: Option<f64>,
-}
-
-/// One row of the comparison.
-#[derive(Debug, Clone)]
-pub struct Row {
-    /// Plant name.
-    pub plant: String,
-    /// Controller origin (thesis or cefas).
-    pub controller: String,
-    /// Gains (None: no controller).
-    pub gains: Option<PidGains>,
-    /// Rise time (s).
-    pub rise: f64,
-    /// Settling time (s).
-    pub settling: f64,
-    /// Overshoot (%).
-    pub overshoot: f64,
-    /// Phase margin (deg), NaN when not an LTI loop.
-    pub phase_margin: f64,
-    /// Stable or not.
-    pub stable: bool,
-    /// Remarks.
-    pub note: String,
-}
-
-/// Table 5.2's gains: (plant, kp, ki, kd, N).
-pub const THESIS_GAINS: [(&str, f64, f64, f64, f64); 4] = [
-    ("line", 6.6e-6, 3e-5, 1e-8, 2896.0),
-    ("tf71", -2.3e-7, -2.2e-9, -1.3e-6, 1.0),
-    ("tf051", -8.8e-9, -1.9e-10, 0.0, 0.0),
-    ("tf21_sys", 1.6e-7, 3.2e-8, -6.1e-8, 1.0),
-];
-
-fn lti_row(plant_name: &str, who: &str, plant: &Tf, g: &PidGains, note: String) -> Row {
-    let rep = analyze_loop(plant, g).ok();
-    let stable = rep.as_ref().map(|r| r.stable).unwrap_or(false);
-    let si = if stable {
-        closed_loop_step_info(plant, g, 40001).ok().flatten()
-    } else {
-        None
-    };
-    Row {
-        plant: plant_name.into(),
-        controller: who.into(),
-        gains: Some(*g),
-        rise: si.map(|s| s.rise_time).unwrap_or(f64::NAN),
-        settling: si.map(|s| s.settling_time).unwrap_or(f64::NAN),
-        overshoot: si.map(|s| s.overshoot).unwrap_or(f64::NAN),
-        phase_margin: rep.map(|r| r.phase_margin).unwrap_or(f64::NAN),
-        stable,
-        note,
-    }
-}
-
-fn failed_row(plant: &str, who: &str, note: String) -> Row {
-    Row {
-        plant: plant.into(),
-        controller: who.into(),
-        gains: None,
-        rise: f64::NAN,
-        settling: f64::NAN,
-        overshoot: f64::NAN,
-        phase_margin: f64::NAN,
-        stable: false,
-        note,
-    }
-}
-
-/// Runs a sampled PID (back-calculation anti-windup, ±10 V) on the nonlinear line from the trim state `x0` for a
-/// reference step `p0 -> p0 + step` (MPa) over `t_final` seconds; the closed-loop trajectory (fig. 4.4).
-pub fn line_step_sim(
-    line0: &Line,
-    x0: &[f64],
-    p0: f64,
-    step: f64,
-    ts: f64,
-    t_final: f64,
-    g: &PidGains,
-) -> anyhow::Result<cefas_control::SimResult> {
-    let mut line = line0.clone();
-    // the ±10 V limit is the simulator's (the actuator's); the PID learns the applied voltage via `applied`
-    let params = DiscretePidParams::new(*g, ts).anti_windup(AntiWindup::BackCalculation { tt: None });
-    let mut pid = DiscretePid::new(params)?;
-    let mut o = SimOptions::new(t_final).limits(-10.0, 10.0);
-    o.x0 = Some(x0.to_vec());
-    // the controller works on deviations from the trim: reference and output offsets cancel in e = r - y,
-    // and the integrator starts at the trim voltage (zero).
-    let refs = [Reference::Step {
-        t0: 0.0,
-        from: p0,
-        to: p0 + step,
-    }];
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-    Ok(simulate(&mut line, &mut pid, &refs, &o, &mut rng)?)
-}
-
-/// Runs a sampled PID on the nonlinear line from the trim for a reference step; returns the row.
-pub fn line_row(line0: &Line, x0: &[f64], p0: f64, step: f64, ts: f64, who: &str, g: &PidGains) -> Row {
-    let run = || -> anyhow::Result<Row> {
-        let res = line_step_sim(line0, x0, p0, step, ts, 3.0, g)?;
-        let si = cefas_control::metrics::step_info(&res.t, &res.y[0], p0, p0 + step)?;
-        let settled = si.settling_time.is_finite();
-        Ok(Row {
-            plant: "line (nonlinear)".into(),
-            controller: who.into(),
-            gains: Some(*g),
-            rise: si.rise_time,
-            settling: si.settling_time,
-            overshoot: si.overshoot,
-            phase_margin: f64::NAN,
-            stable: settled,
-            note: format!(
-                "step {:.3} -> {:.3} MPa, Ts {ts} s, |u| <= 10 V, saturated {:.0} % of samples",
-                p0,
-                p0 + step,
-                100.0 * res.saturation_fraction()
-            ),
-        })
-    };
-    run().unwrap_or_else(|e| failed_row("line (nonlinear)", who, format!("simulation failed: {e:#}")))
-}
-
-/// All rows.
-pub fn rows(p0: f64, step_percent: f64, ts: f64) -> anyhow::Result<Vec<Row>> {
-    let mut out = vec![];
-    let opts = TuneOptions::default();
-    // the line
-    let line = Line::new(&PlantParams::default()).map_err(|e| anyhow::anyhow!("line: {e}"))?;
-    let tr = trim(&line, p0).map_err(|e| input_error(format!("--pressure {p0}: {e}")))?;
-    let lin = linearize(&line, &tr).map_err(|e| anyhow::anyhow!("linearize: {e}"))?;
-    let lin_tf = cefas_lti::convert::ss2tf(&lin)?;
-    let (_, kp, ki, kd, n) = THESIS_GAINS[0];
-    let thesis_line = PidGains::with_n(kp * 1e6, ki * 1e6, kd * 1e6, n)?;
-    let tuned_line = pidtune(&lin_tf, PidType::PIDF, &opts);
-    out.push(lti_row(
-        "line (linearized)",
-        "thesis",
-        &lin_tf,
-        &thesis_line,
-        "gains x1e6 (Pa -> MPa)".into(),
-    ));
-    match &tuned_line {
-        Ok(r) => out.push(lti_row(
-            "line (linearized)",
-            "cefas PIDF",
-            &lin_tf,
-            &r.gains,
-            String::new(),
-        )),
-        Err(e) => out.push(failed_row("line (linearized)", "cefas PIDF", e.to_string())),
-    }
-    let mut line_at = line.clone();
-    line_at.reset(Some(&tr.state))?;
-    let step = p0 * step_percent / 100.0;
-    out.push(line_row(&line_at, &tr.state, p0, step, ts, "thesis", &thesis_line));
-    if let Ok(r) = &tuned_line {
-        out.push(line_row(&line_at, &tr.state, p0, step, ts, "cefas PIDF", &r.gains));
-    }
-    // identified models
-    for (name, kp, ki, kd, n) in THESIS_GAINS.iter().skip(1) {
-        let m = catalog::get(name).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let g = m.tf_pa().map_err(|e| anyhow::anyhow!("{e}"))?;
-        let thesis = PidGains::with_n(*kp, *ki, *kd, *n)?;
-        out.push(lti_row(name, "thesis", &g, &thesis, String::new()));
-        let kind = if *kd == 0.0 { PidType::PI } else { PidType::PIDF };
-        let label = format!("cefas {}", kind.name());
-        match pidtune(&g, kind, &opts) {
-            Ok(r) => out.push(lti_row(name, &label, &g, &r.gains, String::new())),
-            Err(e) => out.push(failed_row(name, &label, e.to_string())),
-        }
-    }
-    Ok(out)
-}
-
-fn fmt(x: f64) -> String {
-    if x.is_finite() {
-        format!("{:.4}", x)
-    } else {
-        "NaN".into()
-    }
-}
-
-fn fmt_g(x: f64) -> String {
-    if x.is_finite() {
-        format!("{:.3e}", x)
-    } else if x.is_nan() {
-        "-".into()
-    } else {
-        "inf".into()
-    }
 }
 
 /// Runs `cefas compare`.
@@ -283,56 +87,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .collect();
             print_json(&json!({ "rows": v }));
         }
-        "csv" => {
-            println!("plant,controller,kp,ki,kd,n,rise_time,settling_time,overshoot,phase_margin,stability,note");
-            for r in &rows {
-                let (kp, ki, kd, n) =
-                    r.gains
-                        .map(|g| (g.kp, g.ki, g.kd, g.n()))
-                        .unwrap_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN));
-                println!(
-                    "{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
-                    r.plant,
-                    r.controller,
-                    fmt_g(kp),
-                    fmt_g(ki),
-                    fmt_g(kd),
-                    fmt_g(n),
-                    fmt(r.rise),
-                    fmt(r.settling),
-                    fmt(r.overshoot),
-                    fmt(r.phase_margin),
-                    if r.stable { "stable" } else { "unstable" },
-                    r.note.replace('"', "'")
-                );
-            }
-        }
+        "csv" => print!("{}", table(&rows).to_csv(Some(&TABLE_KEYS))?),
         _ => {
-            println!("| Model | Controller | Kp | Ki | Kd | N | Rise time (s) | Settling time (s) | Overshoot (%) | PM (deg) | Closed-loop stability |");
-            println!("|---|---|---|---|---|---|---|---|---|---|---|");
-            for r in &rows {
-                let (kp, ki, kd, n) =
-                    r.gains
-                        .map(|g| (g.kp, g.ki, g.kd, g.n()))
-                        .unwrap_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN));
-                println!(
-                    "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                    r.plant,
-                    r.controller,
-                    fmt_g(kp),
-                    fmt_g(ki),
-                    fmt_g(kd),
-                    fmt_g(n),
-                    fmt(r.rise),
-                    fmt(r.settling),
-                    fmt(r.overshoot),
-                    fmt(r.phase_margin),
-                    if r.stable { "Stable" } else { "Unstable" }
-                );
-            }
-            for r in rows.iter().filter(|r| !r.note.is_empty()) {
-                println!("\n- {} / {}: {}", r.plant, r.controller, r.note);
-            }
+            let mut t = table(&rows);
+            t.header = [
+                "Model",
+                "Controller",
+                "Kp",
+                "Ki",
+                "Kd",
+                "N",
+                "Rise time (s)",
+                "Settling time (s)",
+                "Overshoot (%)",
+                "PM (deg)",
+                "Closed-loop stability",
+                "Note",
+            ]
+            .map(String::from)
+            .to_vec();
+            print!("{}", t.to_markdown());
         }
     }
     Ok(())

@@ -18,7 +18,7 @@ use cefas_lti::linalg::{self, Mat};
 use cefas_lti::{Domain, Ss};
 use serde_json::{json, Map, Value};
 
-use super::riccati::{field_mat, read_problem, require};
+use crate::common::{field_mat, read_problem, require};
 use crate::common::{input_error, jc, jf, print_json, CommonArgs};
 
 /// Arguments of `cefas design`.

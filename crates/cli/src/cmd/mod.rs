@@ -1,4 +1,5 @@
-//! One module per subcommand; each has `Args` (clap) and `run`.
+//! One module per subcommand; each has `Args` (clap) and `run`, which calls into a library crate. No module here
+//! imports another; what two subcommands share is in `crate::common`.
 
 pub mod bench;
 pub mod compare;
@@ -11,8 +12,6 @@ pub mod model;
 pub mod pid;
 pub mod plot;
 pub mod reproduce;
-pub mod reproduce_control;
-pub mod reproduce_ident;
 pub mod riccati;
 pub mod simulate;
 pub mod train;

@@ -7,10 +7,10 @@ use anyhow::Context;
 use cefas_lti::{Ss, Tf};
 use cefas_plant::linearize::{linearize, trim};
 use cefas_plant::structure::{self, Structure};
-use cefas_plant::{Actuator, ActuatorModelKind, Line, PlantParams, RollingModel};
+use cefas_plant::{Actuator, ActuatorModelKind, Line, RollingModel};
 use serde_json::{json, Value};
 
-use crate::common::{input_error, jc, jf, print_json, CommonArgs};
+use crate::common::{input_error, jc, jf, load_params, print_json, CommonArgs};
 
 /// Arguments of `cefas model`.
 #[derive(Debug, clap::Args)]
@@ -64,16 +64,6 @@ pub struct LineArgs {
     target: f64,
 }
 
-/// Loads the plant parameters from `--params` or `--config` (the same TOML form); errors exit with code 2.
-pub fn load_params(common: &CommonArgs, params: &Option<PathBuf>) -> anyhow::Result<PlantParams> {
-    let path = match (params, &common.config) {
-        (Some(_), Some(_)) => return Err(input_error("give either --params or --config, not both")),
-        (Some(p), None) | (None, Some(p)) => p,
-        (None, None) => return Ok(PlantParams::default()),
-    };
-    PlantParams::from_file(path).map_err(|e| input_error(e.to_string()))
-}
-
 fn tf_json(tf: &Tf) -> anyhow::Result<Value> {
     Ok(json!({
         "num": tf.num().iter().map(|&v| jf(v)).collect::<Vec<_>>(),
@@ -82,10 +72,6 @@ fn tf_json(tf: &Tf) -> anyhow::Result<Value> {
         "zeros": jc(&tf.zeros()?),
         "text": tf.to_string(),
     }))
-}
-
-fn rank_json(r: &structure::RankTest) -> Value {
-    json!({"rank": r.rank, "tol": jf(r.tol), "condition": jf(r.condition)})
 }
 
 fn structure_json(s: &Structure, sys: &Ss) -> Value {
@@ -98,22 +84,10 @@ fn structure_json(s: &Structure, sys: &Ss) -> Value {
             "tol": jf(r.tol),
         })
     });
-    json!({
-        "n_states": s.n_states,
-        "naive_controllability": rank_json(&s.naive_controllability),
-        "naive_observability": rank_json(&s.naive_observability),
-        "scaled_controllability": rank_json(&s.scaled_controllability),
-        "scaled_observability": rank_json(&s.scaled_observability),
-        "state_scaling": s.state_scaling.iter().map(|&v| jf(v)).collect::<Vec<_>>(),
-        "pbh": s.pbh.iter().map(|m| json!({
-            "eigenvalue": [jf(m.eigenvalue[0]), jf(m.eigenvalue[1])],
-            "controllability_margin": jf(m.controllability_margin),
-            "observability_margin": jf(m.observability_margin),
-        })).collect::<Vec<_>>(),
-        "pbh_tol": jf(s.pbh_tol),
-        "minimal": s.minimal,
-        "pbh_lti": lti.unwrap_or(Value::Null),
-    })
+    // non-finite figures serialize as null
+    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
+    v["pbh_lti"] = lti.unwrap_or(Value::Null);
+    v
 }
 
 fn print_structure(s: &Structure) {

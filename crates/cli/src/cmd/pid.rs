@@ -104,7 +104,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// The SISO continuous-time transfer function of a model file (input error otherwise).
-pub fn siso_tf(path: &std::path::Path) -> anyhow::Result<Tf> {
+fn siso_tf(path: &std::path::Path) -> anyhow::Result<Tf> {
     let m = read_model(path)?;
     if !m.is_siso() {
         return Err(input_error(format!(
@@ -122,7 +122,7 @@ pub fn siso_tf(path: &std::path::Path) -> anyhow::Result<Tf> {
 }
 
 /// Margins and stability as JSON.
-pub fn report_json(r: &LoopReport) -> Value {
+fn report_json(r: &LoopReport) -> Value {
     json!({
         "stable": r.stable,
         "crossover": jf(r.crossover),
@@ -139,8 +139,9 @@ pub fn report_json(r: &LoopReport) -> Value {
     })
 }
 
-/// Step information as JSON (`null` when the loop is unstable).
-pub fn step_info_json(si: &Option<cefas_control::metrics::StepInfo>) -> Value {
+/// Step information of the closed loop `C G / (1 + C G)` as JSON (`null` when the loop is unstable); the
+/// steady state is the closed loop's DC gain.
+fn step_info_json(si: &Option<cefas_lti::response::StepInfo>, plant: &Tf, g: &PidGains) -> Value {
     match si {
         None => Value::Null,
         Some(s) => json!({
@@ -150,7 +151,7 @@ pub fn step_info_json(si: &Option<cefas_control::metrics::StepInfo>) -> Value {
             "undershoot": jf(s.undershoot),
             "peak": jf(s.peak),
             "peak_time": jf(s.peak_time),
-            "steady_state": jf(s.steady_state),
+            "steady_state": cefas_control::sim::closed_loop(plant, g).map(|t| jf(t.dc_gain())).unwrap_or(Value::Null),
         }),
     }
 }
@@ -231,7 +232,7 @@ fn tune(a: TuneArgs) -> anyhow::Result<()> {
             "gain_margin": jf(r.gain_margin),
             "ms": jf(r.ms),
             "stable": r.stable,
-            "step_info": step_info_json(&si),
+            "step_info": step_info_json(&si, &plant, &g),
             "notes": result.notes,
         });
         v["margins"] = report_json(r);
@@ -285,7 +286,7 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
         print_json(&json!({
             "kp": jf(g.kp), "ki": jf(g.ki), "kd": jf(g.kd), "n": jf(g.n()), "tf": jf(g.tf),
             "stable": rep.stable,
-            "step_info": step_info_json(&si),
+            "step_info": step_info_json(&si, &plant, &g),
             "margins": report_json(&rep),
         }));
     } else {

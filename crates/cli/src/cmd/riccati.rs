@@ -6,13 +6,13 @@
 //! Newton refinement steps. Missing or malformed fields and equations without a stabilizing solution are input
 //! errors (exit code 2) that name the field or the cause.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use cefas_lti::linalg::{self, Mat};
+use cefas_lti::linalg::Mat;
 use cefas_lti::matrix_eq::{care, care_g, dare, RiccatiSolution};
 use serde_json::{json, Value};
 
-use crate::common::{input_error, jc, jf, print_json, CommonArgs};
+use crate::common::{field_mat, input_error, jc, jf, print_json, read_problem, require, CommonArgs};
 
 /// Arguments of `cefas riccati`.
 #[derive(Debug, clap::Args)]
@@ -35,55 +35,6 @@ struct Problem {
     problem: PathBuf,
     #[command(flatten)]
     common: CommonArgs,
-}
-
-/// Reads a JSON problem file.
-pub(crate) fn read_problem(path: &Path) -> anyhow::Result<serde_json::Map<String, Value>> {
-    let s = std::fs::read_to_string(path).map_err(|e| input_error(format!("cannot read {}: {e}", path.display())))?;
-    let v: Value =
-        serde_json::from_str(&s).map_err(|e| input_error(format!("{}: invalid JSON: {e}", path.display())))?;
-    match v {
-        Value::Object(o) => Ok(o),
-        _ => Err(input_error(format!(
-            "{}: expected a JSON object with matrix fields",
-            path.display()
-        ))),
-    }
-}
-
-/// A matrix field: nested lists (row-major) or a number (1x1).
-pub(crate) fn field_mat(o: &serde_json::Map<String, Value>, key: &str, path: &Path) -> anyhow::Result<Option<Mat>> {
-    let Some(v) = o.get(key) else { return Ok(None) };
-    let bad = |why: String| input_error(format!("{}: field \"{key}\": {why}", path.display()));
-    if let Some(x) = v.as_f64() {
-        if !x.is_finite() {
-            return Err(bad("not a finite number".into()));
-        }
-        return Ok(Some(linalg::diag(&[x])));
-    }
-    let rows = v
-        .as_array()
-        .ok_or_else(|| bad("expected a matrix (list of rows) or a number".into()))?;
-    let mut out = Vec::with_capacity(rows.len());
-    for (i, r) in rows.iter().enumerate() {
-        let r = r.as_array().ok_or_else(|| bad(format!("row {i} is not a list")))?;
-        let mut row = Vec::with_capacity(r.len());
-        for (j, x) in r.iter().enumerate() {
-            row.push(
-                x.as_f64()
-                    .ok_or_else(|| bad(format!("entry [{i}][{j}] is not a number")))?,
-            );
-        }
-        out.push(row);
-    }
-    if out.is_empty() {
-        return Err(bad("empty matrix".into()));
-    }
-    linalg::from_rows(key, &out).map(Some).map_err(|e| bad(e.to_string()))
-}
-
-pub(crate) fn require(m: Option<Mat>, key: &str, path: &Path) -> anyhow::Result<Mat> {
-    m.ok_or_else(|| input_error(format!("{}: missing field \"{key}\"", path.display())))
 }
 
 fn rows(m: &Mat) -> Value {

@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-use cefas_lti::Plant;
+use cefas_plant::open_loop::{run_open_loop, LineRecord, LINE_RECORD_COLUMNS};
 use cefas_plant::Line;
 use serde_json::json;
 
-use crate::cmd::model::load_params;
+use crate::common::load_params;
 use crate::common::{input_error, jf, print_json, CommonArgs};
 
 /// Arguments of `cefas simulate`.
@@ -119,54 +119,19 @@ fn line(a: LineArgs) -> anyhow::Result<()> {
     if !(duration.is_finite() && duration > 0.0) {
         return Err(input_error(format!("--duration must be positive, got {duration}")));
     }
-    let mut l = Line::new(&p).map_err(|e| input_error(e.to_string()))?;
-    let n = (duration / a.ts).round() as usize;
-    let name = p.line.output.name();
-    let mut rows: Vec<[f64; 9]> = Vec::with_capacity(n + 1);
-    let mut y = [0.0];
-    let record = |l: &Line, t: f64, v: f64, rows: &mut Vec<[f64; 9]>, y: &mut [f64; 1]| {
-        l.output(y);
-        let s = l.rolling_state();
-        let vel = l.state()[l.actuator().actuator().velocity_index()];
-        rows.push([
-            t,
-            v,
-            l.position(),
-            vel,
-            l.gap(),
-            y[0],
-            s.force_integrated,
-            s.mean_pressure,
-            s.peak_pressure,
-        ]);
-    };
-    record(&l, 0.0, 0.0, &mut rows, &mut y);
-    let mut stopped = None;
-    for k in 0..n {
-        let t = k as f64 * a.ts;
-        let v = profile
-            .iter()
-            .rev()
-            .find(|(tp, _)| *tp <= t + 1e-12)
-            .map(|r| r.1)
-            .unwrap_or(0.0);
-        if let Err(e) = l.step(&[v], a.ts) {
-            stopped = Some(format!("stopped at t = {t:.6} s: {e}"));
-            break;
-        }
-        record(&l, (k + 1) as f64 * a.ts, l.applied_voltage(), &mut rows, &mut y);
+    let samples = duration / a.ts;
+    if samples > cefas_control::sim::MAX_SAMPLES as f64 {
+        return Err(input_error(format!(
+            "--duration / --ts = {samples:.3e} samples: more than the limit {:e}",
+            cefas_control::sim::MAX_SAMPLES as f64
+        )));
     }
-    let cols = [
-        "time_s",
-        "voltage_v",
-        "position_m",
-        "velocity_m_per_s",
-        "gap_m",
-        name,
-        "roll_force_n",
-        "mean_pressure_pa",
-        "peak_pressure_pa",
-    ];
+    let mut l = Line::new(&p).map_err(|e| input_error(e.to_string()))?;
+    let n = samples.round() as usize;
+    let name = p.line.output.name();
+    let LineRecord { rows, stopped } = run_open_loop(&mut l, &profile, a.ts, n);
+    let mut cols = LINE_RECORD_COLUMNS;
+    cols[5] = name;
     if let Some(msg) = &stopped {
         eprintln!("warning: {msg}");
     }

@@ -21,18 +21,17 @@
 //! [train]          # cefas_rl::TrainParams
 //! ```
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context;
-use cefas_lti::{convert::tf2ss, Plant, SsPlant, Tf};
-use cefas_rl::env::BoxedPlant;
-use cefas_rl::evaluate::{summarize, Summary};
-use cefas_rl::{DdpgParams, EnvParams, RunOptions, StopReason, ThesisEnv, ThesisEvaluator, TrainParams, Trainer};
-use serde::{Deserialize, Serialize};
+use cefas_control::metrics::summarize;
+use cefas_lti::Plant;
+use cefas_rl::{RunOptions, StopReason, ThesisEnv, ThesisEvaluator, Trainer};
+use cefas_thesis::study::plants::{resolve_config, study_plant, TrainConfig, EVAL_SEED};
 use serde_json::json;
 
-use crate::common::{input_error, jf, print_json, CommonArgs};
+use crate::common::{input_error, jf, print_json, summary_json, CommonArgs};
 
 /// Arguments of `cefas train`.
 #[derive(Debug, clap::Args)]
@@ -56,171 +55,18 @@ pub struct Args {
     common: CommonArgs,
 }
 
-/// The resolved configuration of a run (`config.json`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TrainConfig {
-    /// Plant name.
-    pub plant: String,
-    /// Seed.
-    pub seed: u64,
-    /// Environment.
-    pub env: EnvParams,
-    /// Agent.
-    pub agent: DdpgParams,
-    /// Training.
-    pub train: TrainParams,
-}
-
-impl Default for TrainConfig {
-    fn default() -> Self {
-        TrainConfig {
-            plant: "tf21_sys".into(),
-            seed: 1,
-            env: EnvParams::default(),
-            agent: DdpgParams::default(),
-            train: TrainParams::default(),
-        }
-    }
-}
-
-/// The plant names `train` and `evaluate` accept.
-pub const PLANTS: [&str; 4] = ["tf21_sys", "tf71", "tf051", "line"];
-
-/// Numerator and denominator (Pa per V) of an identified thesis model.
-pub fn thesis_tf(name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
-    match name {
-        "tf21_sys" => Some((vec![7.5e6, 4.6e6], vec![1.0, 0.75, 7.4e-8])),
-        "tf71" => Some((
-            vec![1625.0, -1295.0],
-            vec![1.0, 1.47, 2.3, 2.7, 0.95, 0.54, 0.04, 2.02e-4],
-        )),
-        "tf051" => Some((vec![7670.0, -1187.0], vec![1.0, 0.12, 0.15, 2e-3, 8.2e-4, 7.5e-6])),
-        _ => None,
-    }
-}
-
-/// The plant as the environment sees it (output in the plant's units; the env's `output_gain` scales to MPa).
-pub fn build_plant(name: &str) -> anyhow::Result<BoxedPlant> {
-    if let Some((num, den)) = thesis_tf(name) {
-        let ss = tf2ss(&Tf::new(&num, &den)?)?;
-        return Ok(BoxedPlant(Box::new(SsPlant::new(ss))));
-    }
-    if name == "line" {
-        let p = cefas_plant::params::PlantParams::default();
-        let line = cefas_plant::line::Line::new(&p).map_err(|e| anyhow::anyhow!("line plant: {e}"))?;
-        return Ok(BoxedPlant(Box::new(line)));
-    }
-    Err(input_error(format!(
-        "--plant {name:?}: unknown; known plants: {}",
-        PLANTS.join(", ")
-    )))
-}
-
-/// The defaults that learn on each plant ([`cefas_rl::presets`]; docs/validation.md, RL section).
-pub fn plant_defaults(name: &str) -> TrainConfig {
-    let p = cefas_rl::presets::preset(name).unwrap_or_else(|| cefas_rl::presets::Preset {
-        env: EnvParams::default(),
-        agent: DdpgParams::default(),
-        train: TrainParams::default(),
-    });
-    TrainConfig {
-        plant: name.into(),
-        seed: 1,
-        env: p.env,
-        agent: p.agent,
-        train: p.train,
-    }
-}
-
-fn merge(base: &mut toml::Value, over: toml::Value) {
-    match (base, over) {
-        (toml::Value::Table(b), toml::Value::Table(o)) => {
-            for (k, v) in o {
-                match b.get_mut(&k) {
-                    Some(bv) if bv.is_table() && v.is_table() => merge(bv, v),
-                    _ => {
-                        b.insert(k, v);
-                    }
-                }
-            }
-        }
-        (b, o) => *b = o,
-    }
-}
-
-/// The plant defaults overridden by a TOML file (unknown keys are an error naming the key).
-pub fn resolve_config(plant: &str, file: Option<&Path>) -> anyhow::Result<TrainConfig> {
-    let defaults = plant_defaults(plant);
-    let Some(path) = file else { return Ok(defaults) };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| input_error(format!("cannot read config {}: {e}", path.display())))?;
-    let over: toml::Value =
-        toml::from_str(&text).map_err(|e| input_error(format!("config {}: {e}", path.display())))?;
-    let mut base = toml::Value::try_from(&defaults).context("serializing defaults")?;
-    merge(&mut base, over);
-    let c: TrainConfig = base
-        .try_into()
-        .map_err(|e| input_error(format!("config {}: {e}", path.display())))?;
-    if c.plant != plant {
-        return Err(input_error(format!(
-            "config {}: plant = {:?} but --plant {plant}",
-            path.display(),
-            c.plant
-        )));
-    }
-    Ok(c)
-}
-
-/// Metrics of a policy on `n` references drawn with `seed` (the acceptance check: 20 references).
-pub fn evaluate_policy(
-    plant: &str,
-    env: &EnvParams,
-    policy: &cefas_rl::Policy,
-    n: usize,
-    seed: u64,
-) -> anyhow::Result<(Vec<cefas_rl::Metrics>, Summary)> {
-    let ms = ThesisEvaluator::new(build_plant(plant)?, env.clone(), n, seed)?.metrics(policy)?;
-    let s = summarize(&ms);
-    Ok((ms, s))
-}
-
-/// The evaluation callback's evaluator for a configuration (its `train.eval_references` and `train.eval_seed`).
-fn evaluator(c: &TrainConfig) -> anyhow::Result<ThesisEvaluator<BoxedPlant>> {
+fn evaluator(c: &TrainConfig) -> anyhow::Result<ThesisEvaluator<Box<dyn Plant>>> {
     Ok(ThesisEvaluator::new(
-        build_plant(&c.plant)?,
+        study_plant(&c.plant)?.build()?,
         c.env.clone(),
         c.train.eval_references.max(1),
         c.train.eval_seed,
     )?)
 }
 
-/// Seed of the evaluation references in `summary.json` and `cefas evaluate`.
-pub const EVAL_SEED: u64 = 2024;
-
-/// JSON of an evaluation summary.
-pub fn summary_json(s: &Summary) -> serde_json::Value {
-    json!({
-        "references": s.n,
-        "terminations": s.terminations,
-        "mean_steady_state_error_pct": jf(s.mean_steady_state_error_pct),
-        "max_steady_state_error_pct": jf(s.max_steady_state_error_pct),
-        "mean_iae": jf(s.mean_iae),
-        "mean_overshoot_pct": jf(s.mean_overshoot_pct),
-        "mean_settling_time_s": jf(s.mean_settling_time),
-        "settled": s.settled,
-    })
-}
-
 /// Runs `cefas train`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !PLANTS.contains(&args.plant.as_str()) {
-        return Err(input_error(format!(
-            "--plant {:?}: unknown; known plants: {}",
-            args.plant,
-            PLANTS.join(", ")
-        )));
-    }
+    study_plant(&args.plant)?;
     let out_given = args.out.clone();
     let (config, trainer_start) = if args.resume {
         let dir = out_given
@@ -242,7 +88,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if let Some(n) = args.episodes {
             c.train.max_episodes = n;
         }
-        let env = ThesisEnv::new(build_plant(&c.plant)?, c.env.clone())?;
+        let env = ThesisEnv::new(study_plant(&c.plant)?.build()?, c.env.clone())?;
         let mut t = Trainer::resume(env, &dir.join("checkpoint.bin"), Some(c.train.clone()))?;
         t.set_evaluator(Box::new(evaluator(&c)?));
         (c, t)
@@ -254,7 +100,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if let Some(n) = args.episodes {
             c.train.max_episodes = n;
         }
-        let env = ThesisEnv::new(build_plant(&c.plant)?, c.env.clone()).map_err(|e| input_error(e.to_string()))?;
+        let env =
+            ThesisEnv::new(study_plant(&c.plant)?.build()?, c.env.clone()).map_err(|e| input_error(e.to_string()))?;
         let mut t =
             Trainer::new(env, c.agent.clone(), c.train.clone(), c.seed).map_err(|e| input_error(e.to_string()))?;
         t.set_evaluator(Box::new(evaluator(&c)?));
@@ -275,7 +122,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     })?;
     let wall = t0.elapsed().as_secs_f64();
     let policy = trainer.selected_policy();
-    let (_, eval) = evaluate_policy(&config.plant, &config.env, &policy, 20, EVAL_SEED)?;
+    let eval = summarize(
+        &ThesisEvaluator::new(study_plant(&config.plant)?.build()?, config.env.clone(), 20, EVAL_SEED)?
+            .metrics(&policy)?,
+    );
     let last = trainer.log.last();
     let steps_here = trainer.total_steps - steps_before;
     let summary = json!({

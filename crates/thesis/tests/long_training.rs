@@ -1,31 +1,33 @@
 //! The acceptance runs (not unit tests: a minute or more each, run with `--ignored`): train with the defaults of
-//! `cefas train --plant tf21_sys|line` ([`cefas_rl::presets`]) and seed 1, evaluating the deterministic policy
+//! `cefas train --plant tf21_sys|line` ([`cefas_thesis::study::presets`]) and seed 1, evaluating the deterministic policy
 //! every `train.eval_every` episodes on the 20 references of seed 2024 and keeping the best (the evaluation
 //! callback); the kept policy tracks the 20 references without termination with a mean steady-state error under
 //! 2 % of the reference. `cefas train --plant tf21_sys|line --seed 1` runs the same training bit for bit
 //! (docs/validation.md, "Reinforcement learning"). `CEFAS_RL_EPISODES` and `CEFAS_RL_SEED` override the preset's
 //! episodes and the seed; tf71 is here for the record (it does not meet the criterion).
 
-mod common_plants;
-
+use cefas_plant::registry;
 use cefas_rl::evaluate::PolicyEvaluator;
 use cefas_rl::train::{RunOptions, Trainer};
-use cefas_rl::{presets, ThesisEnv, ThesisEvaluator};
+use cefas_rl::{ThesisEnv, ThesisEvaluator};
+use cefas_thesis::study::presets;
 
 fn env_var<T: std::str::FromStr>(name: &str) -> Option<T> {
     std::env::var(name).ok().and_then(|s| s.parse().ok())
 }
 
-fn run<P: cefas_lti::Plant + Clone + 'static>(plant: P, name: &str) {
+fn run(name: &str) {
+    let build = || registry::find(name).unwrap().build().unwrap();
+    let plant = build();
     let mut p = presets::preset(name).unwrap();
     if let Some(n) = env_var("CEFAS_RL_EPISODES") {
         p.train.max_episodes = n;
     }
     let seed = env_var("CEFAS_RL_SEED").unwrap_or(1);
-    let env = ThesisEnv::new(plant.clone(), p.env.clone()).unwrap();
+    let env = ThesisEnv::new(plant, p.env.clone()).unwrap();
     let mut t = Trainer::new(env, p.agent.clone(), p.train.clone(), seed).unwrap();
-    let plant_for_test = plant.clone();
-    let ev = ThesisEvaluator::new(plant, p.env.clone(), p.train.eval_references, p.train.eval_seed).unwrap();
+    let plant_for_test = build();
+    let ev = ThesisEvaluator::new(build(), p.env.clone(), p.train.eval_references, p.train.eval_seed).unwrap();
     t.set_evaluator(Box::new(ev));
     let t0 = std::time::Instant::now();
     t.train(&RunOptions::default()).unwrap();
@@ -74,18 +76,17 @@ fn run<P: cefas_lti::Plant + Clone + 'static>(plant: P, name: &str) {
 #[test]
 #[ignore]
 fn tf21_sys_learns_to_track() {
-    run(common_plants::tf21(), "tf21_sys");
+    run("tf21_sys");
 }
 
 #[test]
 #[ignore]
 fn line_learns_to_track() {
-    let line = cefas_plant::line::Line::new(&cefas_plant::params::PlantParams::default()).unwrap();
-    run(line, "line");
+    run("line");
 }
 
 #[test]
 #[ignore]
 fn tf71_record() {
-    run(common_plants::tf71(), "tf71");
+    run("tf71");
 }

@@ -9,6 +9,12 @@
 //! - [`lqg_tracking`]: integral action (LQI on the plant augmented with `xi' = r - y`) with the Kalman estimate
 //!   of the plant state; a controller from `[r; y]` to `u` whose closed loop has zero steady-state error.
 //! - [`step_response`]: a small exact (zero-order-hold) step simulation for checking closed loops.
+//! - [`runtime`]: the tracking LQG as a runnable [`crate::Controller`] with an operating point and anti-windup
+//!   ([`TrackingLqgController`]), designed by [`TrackingLqgController::design`].
+
+pub mod runtime;
+
+pub use runtime::{LqgWeights, OperatingPoint, TrackingLqgController};
 
 use cefas_lti::linalg::{self, Mat};
 use cefas_lti::{LtiError, Result, Ss, C64};

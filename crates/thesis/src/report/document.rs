@@ -5,7 +5,6 @@
 //! available because the crate it needs has not landed ([`Outcome::Pending`]), or fails with an error
 //! ([`Outcome::Failed`]). Pending and failed sections are shown in the page as such: the report never fakes
 //! numbers.
-#![allow(dead_code)] // some helpers serve only some sections
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -138,6 +137,41 @@ impl Table {
     pub fn row(&mut self, cells: Vec<Cell>) {
         self.rows.push(cells);
     }
+
+    /// The table as Markdown (numbers with 4 significant digits), for terminals and documents.
+    pub fn to_markdown(&self) -> String {
+        let mut o = String::new();
+        let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
+        o.push_str(&line(self.header.clone()));
+        o.push_str(&line(self.header.iter().map(|_| "---".to_string()).collect()));
+        for r in &self.rows {
+            o.push_str(&line(
+                r.iter()
+                    .map(|c| match c {
+                        Cell::Text(s) => s.replace('|', "/"),
+                        Cell::Num(v) => fmt_num(*v),
+                        Cell::Empty => String::new(),
+                    })
+                    .collect(),
+            ));
+        }
+        o
+    }
+
+    /// The table as CSV text (numbers in full precision), with `keys` as the header row when given (machine
+    /// names) instead of the display header.
+    pub fn to_csv(&self, keys: Option<&[&str]>) -> Result<String> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        match keys {
+            Some(k) => w.write_record(k)?,
+            None => w.write_record(&self.header)?,
+        }
+        for r in &self.rows {
+            w.write_record(r.iter().map(Cell::csv))?;
+        }
+        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+        Ok(String::from_utf8(bytes)?)
+    }
 }
 
 /// A figure written by a section: the SVG (and PNG) path relative to the report folder.
@@ -213,12 +247,7 @@ pub fn write_csv(dir: &Path, t: &Table) -> Result<String> {
     if let Some(p) = path.parent() {
         std::fs::create_dir_all(p).with_context(|| format!("cannot create {}", p.display()))?;
     }
-    let mut w = csv::Writer::from_path(&path).with_context(|| format!("cannot write {}", path.display()))?;
-    w.write_record(&t.header)?;
-    for r in &t.rows {
-        w.write_record(r.iter().map(Cell::csv))?;
-    }
-    w.flush()?;
+    std::fs::write(&path, t.to_csv(None)?).with_context(|| format!("cannot write {}", path.display()))?;
     Ok(rel)
 }
 

@@ -8,7 +8,6 @@
 //! Builders for the usual control figures sit on top: [`time_figure`], [`bode_figure`], [`nyquist_figure`],
 //! [`rlocus_figure`] and [`pzmap_figure`]. A logarithmic axis is drawn by plotting `log10(x)` on a linear axis
 //! with decade labels and minor grid lines at 2..9 times each decade.
-#![allow(dead_code)] // some builders are used only by some commands
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -19,7 +18,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 /// The bundled font (DejaVu Sans, Bitstream Vera licence, see `assets/LICENSE-DejaVu`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static FONT_ONCE: Once = Once::new();
 
 fn register_font() {

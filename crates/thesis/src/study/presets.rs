@@ -2,16 +2,11 @@
 //! (and the acceptance tests use), one place for both. Why each differs from the generic defaults is in
 //! docs/validation.md, section "Reinforcement learning".
 
-use crate::ddpg::{Algorithm, DdpgParams};
-use crate::env::{EnvParams, RewardParams};
-use crate::train::TrainParams;
+use cefas_rl::{Algorithm, DdpgParams, EnvParams, RewardParams, TrainParams};
 
 /// Seed of the validation references on which the evaluation callback selects the policy (the test set of
 /// `cefas evaluate` uses seed 2024).
 pub const VALIDATION_SEED: u64 = 7;
-
-/// The plants with presets.
-pub const PLANTS: [&str; 4] = ["tf21_sys", "tf71", "tf051", "line"];
 
 /// Environment, agent and training options for one plant.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,7 +23,7 @@ pub struct Preset {
 ///
 /// Common to all: train for a fixed number of episodes (no reward target: the thesis' 8000 is out of reach with
 /// these reward coefficients) and evaluate the deterministic policy every 5 episodes on 20 validation references
-/// (seed [`VALIDATION_SEED`]), keeping the best (the evaluation callback of [`crate::train`]). The acceptance
+/// (seed [`VALIDATION_SEED`]), keeping the best (the evaluation callback of [`cefas_rl::train`]). The acceptance
 /// figures (`summary.json`, `cefas evaluate`) are measured on the 20 test references of seed 2024, which the
 /// selection never sees.
 pub fn preset(name: &str) -> Option<Preset> {

@@ -10,6 +10,11 @@
 //! stroke). The two measurement zones of the thesis become two rolling quantities: the neutral-point (peak)
 //! pressure for zone (0,0) and the mean roll pressure for zone (−1.25,0).
 
+use crate::report::context::Ctx;
+use crate::report::document::{fmt_num, Cell, FigureRef, Outcome, Section, Table};
+use crate::report::figure::{self as plot, Figure, Panel, Series};
+use crate::report::scenario::IdentCfg;
+use crate::study::thesis_values::{thesis_models, B5_MODELS, TABLE_3_4, TABLE_5_1};
 use anyhow::{Context, Result};
 use cefas_lti::{Plant, Tf};
 use cefas_plant::actuator::{Actuator, ActuatorPlant};
@@ -22,52 +27,6 @@ use cefas_sysid::tfest::{tfest, InitialCondition, TfestOptions};
 use cefas_sysid::IdData;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
-
-use super::reproduce::{check_count, range_err, Ctx};
-use crate::plot::{self, Figure, Panel, Series};
-use crate::report::{Cell, Outcome, Section, Table};
-
-/// Identification scenario (`[identification]`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IdentCfg {
-    /// Fraction of the rolls' largest draft reached at full stroke (0 < f <= 1).
-    pub draft_fraction: f64,
-    /// Samples of the estimation part (the rest validates); script B.4 uses 801 of 1001.
-    pub estimation_samples: usize,
-    /// Levenberg-Marquardt iterations of each `tfest` (the quick run uses fewer).
-    pub max_iterations: usize,
-    /// Enforce stable models during estimation (script B.5: `EnforceStability = true`).
-    pub enforce_stability: bool,
-}
-
-impl Default for IdentCfg {
-    fn default() -> Self {
-        IdentCfg {
-            draft_fraction: 0.5,
-            estimation_samples: 801,
-            max_iterations: 50,
-            enforce_stability: true,
-        }
-    }
-}
-
-impl IdentCfg {
-    /// Range checks; errors name the key.
-    pub fn validate(&self) -> Result<()> {
-        let f = self.draft_fraction;
-        if !(f.is_finite() && f > 0.0 && f <= 1.0) {
-            return Err(range_err(
-                "identification.draft_fraction",
-                format!("must be within (0, 1], got {f}"),
-            ));
-        }
-        check_count("identification.estimation_samples", self.estimation_samples, 100, 900)?;
-        check_count("identification.max_iterations", self.max_iterations, 1, 1000)?;
-        Ok(())
-    }
-}
 
 /// The actuator, the rolling model and the movement-to-draft gain of the identification experiments.
 pub struct Rig {
@@ -80,7 +39,7 @@ pub struct Rig {
 }
 
 /// One simulated experiment: what the actuator got and what the line produced, one value per sample.
-pub struct Experiment {
+pub struct RigRun {
     /// Time (s).
     pub t: Vec<f64>,
     /// Voltage applied to the actuator (V).
@@ -110,11 +69,11 @@ impl Rig {
 
     /// Runs the actuator from rest at x = 0 with `u[k]` held over sample `k`, and maps each position to the
     /// pressures. Sample `k` is the state at `k Ts`, before `u[k]` acts (zero-order hold, as `iddata`).
-    pub fn run(&self, u: &[f64], ts: f64) -> Result<Experiment> {
+    pub fn run(&self, u: &[f64], ts: f64) -> Result<RigRun> {
         let mut act = self.act.clone();
         act.reset(None)?;
         let n = u.len();
-        let mut e = Experiment {
+        let mut e = RigRun {
             t: Vec::with_capacity(n),
             u_applied: Vec::with_capacity(n),
             x: Vec::with_capacity(n),
@@ -301,7 +260,7 @@ pub fn sec_line(ctx: &Ctx) -> Result<Outcome> {
 }
 
 /// One identified model of the sweep.
-pub struct Identified {
+pub struct IdentifiedModel {
     /// Thesis name (`tf{zone}{p}{z}`).
     pub name: String,
     /// Estimation data set name.
@@ -323,7 +282,7 @@ pub struct ZoneData {
 }
 
 /// Builds the data sets of script B.4: input the stored PRBS `u`, output the clipped pressures.
-pub fn zone_data(ctx: &Ctx) -> Result<(ZoneData, Experiment)> {
+pub fn zone_data(ctx: &Ctx) -> Result<(ZoneData, RigRun)> {
     let sig = b3_prbs(ctx.cfg.seed)?;
     let rig = Rig::new(&ctx.cfg.identification)?;
     let e = rig.run(&sig.u_applied, sig.ts)?;
@@ -351,20 +310,6 @@ pub fn tfest_opts(ctx: &Ctx) -> TfestOptions {
     }
 }
 
-/// The (zone, poles, zeros) list of script B.5.
-pub const B5_MODELS: [(&str, usize, usize); 10] = [
-    ("data", 7, 1),
-    ("data", 4, 3),
-    ("data", 7, 3),
-    ("data", 1, 1),
-    ("data", 5, 1),
-    ("data", 4, 1),
-    ("data00", 4, 3),
-    ("data00", 5, 1),
-    ("data00", 1, 1),
-    ("data00", 7, 1),
-];
-
 /// The name of a model in the thesis' convention `tf{m}{p}{z}`.
 pub fn model_name(zone: &str, p: usize, z: usize) -> String {
     if zone == "data00" {
@@ -378,7 +323,7 @@ fn fit_label(name: &str, fit: f64) -> String {
     format!("{name} ({fit:.1} %)")
 }
 
-fn compare_panel(title: &str, val: &IdData, models: &[&Identified], y_label: &str) -> Result<Panel> {
+fn compare_panel(title: &str, val: &IdData, models: &[&IdentifiedModel], y_label: &str) -> Result<Panel> {
     let ts = val.ts();
     let y = val.y(0, 0);
     let t: Vec<f64> = (0..y.len()).map(|k| k as f64 * ts).collect();
@@ -397,14 +342,6 @@ fn compare_panel(title: &str, val: &IdData, models: &[&Identified], y_label: &st
     Ok(p)
 }
 
-/// Thesis' values of table 3.4: (name, fit to estimation %, FPE, MSE).
-pub const TABLE_3_4: [(&str, f64, f64, f64); 2] =
-    [("tf051", 24.51, 1.44e14, 1.39e14), ("tf71", 42.51, 9.75e10, 9.37e10)];
-
-/// Thesis' values of table 5.1: (name, poles, zeros, fit periodic %, fit non-periodic %).
-pub const TABLE_5_1: [(&str, usize, usize, f64, f64); 2] =
-    [("tf21_sys", 2, 1, 61.75, 39.93), ("tf71_LA", 7, 1, 11.51, 19.76)];
-
 fn tf_str(tf: &Tf) -> String {
     let poly = |c: &[f64]| {
         let n = c.len();
@@ -412,7 +349,7 @@ fn tf_str(tf: &Tf) -> String {
             .enumerate()
             .map(|(i, v)| {
                 let p = n - 1 - i;
-                let v = crate::report::fmt_num(*v);
+                let v = fmt_num(*v);
                 match (p, v.as_str()) {
                     (0, _) => v,
                     (1, "1") => "s".into(),
@@ -443,7 +380,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
         zd.data.0.len(0),
         zd.data.1.len(0)
     ));
-    let mut models: Vec<Identified> = Vec::new();
+    let mut models: Vec<IdentifiedModel> = Vec::new();
     let mut failures = Vec::new();
     let mut biproper = Vec::new();
     for (i, (zone, np, nz)) in B5_MODELS.iter().enumerate() {
@@ -466,7 +403,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
             *nz
         };
         match tfest(est_data, *np, nz, &opts) {
-            Ok(est) => models.push(Identified {
+            Ok(est) => models.push(IdentifiedModel {
                 name: model_name(zone, *np, nz),
                 zone,
                 np: *np,
@@ -525,7 +462,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
         "Fig. 3.14: models estimated on data00_test, validated on data_val.",
     )?);
     // fig. 3.15: the two candidates on both validation sets
-    let best: Vec<&Identified> = ["tf71", "tf051"]
+    let best: Vec<&IdentifiedModel> = ["tf71", "tf051"]
         .iter()
         .filter_map(|n| models.iter().find(|m| m.name == *n))
         .collect();
@@ -614,7 +551,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
             "DC gain cefas (Pa/V)",
         ],
     );
-    let printed = super::reproduce::thesis_models()?;
+    let printed = thesis_models()?;
     let mut tf_row = |name: &str, table: &str, tf: &Tf| {
         let p = printed.iter().find(|m| m.name == name);
         let dc = |t: &Tf| t.num().last().copied().unwrap_or(f64::NAN) / t.den().last().copied().unwrap_or(f64::NAN);
@@ -711,10 +648,7 @@ pub fn line_sets(ctx: &Ctx) -> Result<[IdData; 3]> {
     Ok([mk(&sig.u_applied)?, mk(&periodic)?, mk(&nonperiodic)?])
 }
 
-fn table_5_1(
-    ctx: &Ctx,
-    opts: &TfestOptions,
-) -> Result<(Table, crate::report::FigureRef, Vec<String>, Vec<(&'static str, Tf)>)> {
+fn table_5_1(ctx: &Ctx, opts: &TfestOptions) -> Result<(Table, FigureRef, Vec<String>, Vec<(&'static str, Tf)>)> {
     let [est, per, nonper] = line_sets(ctx)?;
     let mut tab = Table::new(
         "table5_1",

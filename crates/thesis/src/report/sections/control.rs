@@ -5,106 +5,23 @@
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use cefas_control::lqg::lqg_tracking;
-use cefas_control::{Controller, PidGains, PidType, TuneOptions};
-use cefas_lti::{convert::tf2ss, discretize::c2d_zoh, linalg, Mat, Ss, Tf};
+use cefas_control::metrics::summarize;
+use cefas_control::{PidGains, PidType, SimResult, TuneOptions};
+use cefas_lti::response::stepinfo::{stepinfo_data, StepInfoOptions};
 use cefas_plant::linearize::trim;
 use cefas_plant::{line::Line, params::PlantParams};
-use cefas_rl::evaluate::{metrics, references, rollout, summarize, Metrics, Trajectory};
-use cefas_rl::{EnvParams, Policy, ThesisEnv, Trainer};
-use rand::SeedableRng;
-use serde::Deserialize;
+use cefas_rl::evaluate::rollout;
+use cefas_rl::{Policy, PolicyRuntime, ThesisEnv, ThesisEvaluator, Trainer};
 
-use super::compare;
-use super::evaluate::{linear_model, rollout_controller, tuned_pid, PolicyController};
-use super::reproduce::{check_count, check_pos, range_err, Ctx};
-use super::train::{build_plant, evaluate_policy, plant_defaults, thesis_tf, TrainConfig, EVAL_SEED};
-use crate::plot::{self, Figure, Panel, Series};
-use crate::report::{Cell, Outcome, Section, Table};
-
-/// Scenario of the PID on the nonlinear line (`[line_pid]`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LinePidCfg {
-    /// Trim mean roll pressure (MPa).
-    pub pressure: f64,
-    /// Reference step in percent of the trim pressure.
-    pub step_percent: f64,
-    /// Controller sample time (s).
-    pub ts: f64,
-    /// Simulated time (s).
-    pub t_final: f64,
-}
-
-impl Default for LinePidCfg {
-    fn default() -> Self {
-        LinePidCfg {
-            pressure: 50.0,
-            step_percent: 10.0,
-            ts: 1e-3,
-            t_final: 3.0,
-        }
-    }
-}
-
-/// Scenario of the RL sections (`[rl]`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RlCfg {
-    /// Training episodes on tf21_sys (default: `cefas train`'s, 40; the quick run caps it at 3).
-    pub episodes: usize,
-    /// Seed of the training run (default: `cefas train`'s, 1).
-    pub seed: u64,
-    /// Random references of the evaluation and the comparison (seed 2024, as `cefas evaluate`).
-    pub references: usize,
-}
-
-impl Default for RlCfg {
-    fn default() -> Self {
-        RlCfg {
-            episodes: plant_defaults("tf21_sys").train.max_episodes,
-            seed: TrainConfig::default().seed,
-            references: 20,
-        }
-    }
-}
-
-impl RlCfg {
-    /// Range checks; errors name the key.
-    pub fn validate(&self) -> Result<()> {
-        check_count("rl.episodes", self.episodes, 1, 5000)?;
-        check_count("rl.references", self.references, 1, 1000)?;
-        Ok(())
-    }
-}
-
-impl LinePidCfg {
-    /// Range checks; errors name the key.
-    pub fn validate(&self) -> Result<()> {
-        check_pos("line_pid.pressure", self.pressure)?;
-        // the trim pressure must be one the line can hold (its operating envelope)
-        let line = Line::new(&PlantParams::default()).map_err(|e| anyhow::anyhow!("line: {e}"))?;
-        if let Err(e) = trim(&line, self.pressure) {
-            return Err(range_err("line_pid.pressure", e));
-        }
-        check_pos("line_pid.ts", self.ts)?;
-        check_pos("line_pid.t_final", self.t_final)?;
-        if self.ts > self.t_final / 10.0 {
-            return Err(range_err(
-                "line_pid.ts",
-                format!("must be at most t_final/10 = {}, got {}", self.t_final / 10.0, self.ts),
-            ));
-        }
-        let s = self.step_percent;
-        if !(s.is_finite() && s != 0.0 && s.abs() <= 50.0) {
-            return Err(range_err(
-                "line_pid.step_percent",
-                format!("must be nonzero within ±50, got {s}"),
-            ));
-        }
-        Ok(())
-    }
-}
+use crate::report::context::Ctx;
+use crate::report::document::{Cell, FigureRef, Outcome, Section, Table};
+use crate::report::figure::{self as plot, Figure, Panel, Series};
+use crate::report::scenario::RlCfg;
+use crate::study::controllers::PolicyUnderTest;
+use crate::study::evaluate::evaluate_controllers;
+use crate::study::plants::{plant_defaults, study_plant, TrainConfig, EVAL_SEED, STUDY_PLANTS};
+use crate::study::table_5_2;
+use crate::study::thesis_values::{TABLE_5_2_LINE, THESIS_GAINS};
 
 // -------------------------------------------------------------------------------------------------------------
 // Fig. 4.4: the thesis' PID on the nonlinear line
@@ -112,13 +29,13 @@ impl LinePidCfg {
 
 /// Fig. 4.4 and the first row of table 5.2: PID on the nonlinear line (actuator + rolls), thesis' gains and
 /// cefas' `pidtune` PIDF, in the sampled loop of `cefas compare`.
-pub fn line_pid(ctx: &Ctx) -> Result<(Vec<crate::report::FigureRef>, Table, Vec<String>)> {
+pub fn line_pid(ctx: &Ctx) -> Result<(Vec<FigureRef>, Table, Vec<String>)> {
     let c = &ctx.cfg.line_pid;
     let line = Line::new(&PlantParams::default()).map_err(|e| anyhow::anyhow!("line: {e}"))?;
     let tr = trim(&line, c.pressure).map_err(|e| anyhow::anyhow!("trim at {} MPa: {e}", c.pressure))?;
     let lin = cefas_plant::linearize::linearize(&line, &tr).map_err(|e| anyhow::anyhow!("linearize: {e}"))?;
     let lin_tf = cefas_lti::convert::ss2tf(&lin)?;
-    let (_, kp, ki, kd, n) = compare::THESIS_GAINS[0];
+    let (_, kp, ki, kd, n) = THESIS_GAINS[0];
     let thesis = PidGains::with_n(kp * 1e6, ki * 1e6, kd * 1e6, n)?;
     let tuned = cefas_control::pidtune(&lin_tf, PidType::PIDF, &TuneOptions::default())?.gains;
     let mut line_at = line.clone();
@@ -149,10 +66,16 @@ pub fn line_pid(ctx: &Ctx) -> Result<(Vec<crate::report::FigureRef>, Table, Vec<
         .iter()
         .enumerate()
     {
-        let res = compare::line_step_sim(&line_at, &tr.state, c.pressure, step, c.ts, c.t_final, g);
+        let res = table_5_2::line_step_sim(&line_at, &tr.state, c.pressure, step, c.ts, c.t_final, g);
         let (rise, settle, os, stable) = match &res {
             Ok(r) => {
-                let si = cefas_control::metrics::step_info(&r.t, &r.y[0], c.pressure, c.pressure + step)?;
+                let si = stepinfo_data(
+                    &r.t,
+                    &r.y[0],
+                    c.pressure + step,
+                    c.pressure,
+                    &StepInfoOptions::default(),
+                )?;
                 (
                     si.rise_time,
                     si.settling_time,
@@ -172,13 +95,13 @@ pub fn line_pid(ctx: &Ctx) -> Result<(Vec<crate::report::FigureRef>, Table, Vec<
             Cell::Num(g.ki),
             Cell::Num(g.kd),
             Cell::Num(g.n()),
-            th("0.03"),
+            th(TABLE_5_2_LINE.0),
             Cell::Num(rise),
-            th("0.52"),
+            th(TABLE_5_2_LINE.1),
             Cell::Num(settle),
-            th("14.7"),
+            th(TABLE_5_2_LINE.2),
             Cell::Num(os),
-            th("Stable"),
+            th(TABLE_5_2_LINE.3),
             if stable { "Stable" } else { "Unstable" }.into(),
         ]);
         if let Ok(r) = res {
@@ -245,7 +168,7 @@ pub fn rl_run(ctx: &Ctx) -> Result<std::rc::Rc<RlRun>> {
     let mut config = plant_defaults("tf21_sys");
     config.seed = rc.seed;
     config.train.max_episodes = rc.episodes;
-    let env = ThesisEnv::new(build_plant(&config.plant)?, config.env.clone())?;
+    let env = ThesisEnv::new(study_plant(&config.plant)?.build()?, config.env.clone())?;
     let mut trainer = Trainer::new(env, config.agent.clone(), config.train.clone(), config.seed)?;
     let n = rc.episodes;
     let marks = [1, n.div_ceil(2), n];
@@ -285,8 +208,11 @@ pub fn rl_run(ctx: &Ctx) -> Result<std::rc::Rc<RlRun>> {
     Ok(run)
 }
 
-fn traj_t(tr: &Trajectory) -> Vec<f64> {
-    (0..tr.y.len()).map(|k| k as f64 * tr.sample_time).collect()
+/// A policy's deterministic rollout at `r` in the environment's loop.
+fn policy_rollout(plant: &str, policy: &Policy, env: &cefas_rl::EnvParams, r: f64) -> Result<SimResult> {
+    let mut rt = PolicyRuntime::new(policy.clone(), env.clone())?;
+    let mut pl = study_plant(plant)?.build()?;
+    Ok(rollout(&mut pl, &mut rt, env, r, None)?)
 }
 
 /// Figs. 5.4-5.6: the training curve, the responses during training and the final policy's responses.
@@ -331,16 +257,16 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     )?);
     // responses during training at a middle reference
     let r_mid = 0.5 * (c.env.reference_min + c.env.reference_max);
-    let mut env = ThesisEnv::new(build_plant(&c.plant)?, c.env.clone())?;
     let mut p = Panel::new(
         format!("Responses of the policy during training, reference {r_mid} MPa"),
         "time (s)",
         "pressure (MPa)",
     );
     for (i, (e, pol)) in run.snapshots.iter().enumerate() {
-        let tr = rollout(&mut env, pol, r_mid)?;
+        let tr = policy_rollout(&c.plant, pol, &c.env, r_mid)?;
         let label = format!("after episode {e}{}", if tr.terminated { " (terminated)" } else { "" });
-        p.series.push(Series::new(label, traj_t(&tr), tr.y.clone()).color(i));
+        p.series
+            .push(Series::new(label, tr.t.clone(), tr.y[0].clone()).color(i));
     }
     p.series.push(
         Series::new("reference", vec![0.0, c.env.final_time], vec![r_mid, r_mid])
@@ -358,17 +284,17 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     let mut p1 = Panel::new("Final policy: pressure", "time (s)", "pressure (MPa)");
     let mut p2 = Panel::new("Final policy: voltage", "time (s)", "voltage (V)");
     for (i, &r) in refs.iter().enumerate() {
-        let tr = rollout(&mut env, &run.policy, r)?;
-        let t = traj_t(&tr);
+        let tr = policy_rollout(&c.plant, &run.policy, &c.env, r)?;
+        let t = tr.t.clone();
         p1.series
-            .push(Series::new(format!("r = {r} MPa"), t.clone(), tr.y.clone()).color(i));
+            .push(Series::new(format!("r = {r} MPa"), t.clone(), tr.y[0].clone()).color(i));
         p1.series.push(
             Series::new("", vec![0.0, c.env.final_time], vec![r, r])
                 .dashed()
                 .color(plot::GREY),
         );
         p2.series
-            .push(Series::new(format!("r = {r} MPa"), t[..tr.u.len()].to_vec(), tr.u.clone()).color(i));
+            .push(Series::new(format!("r = {r} MPa"), t, tr.u[0].clone()).color(i));
     }
     p1.legend = plot::Legend::LowerRight;
     p2.legend = plot::Legend::UpperRight;
@@ -404,7 +330,9 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
         ]);
     }
     let nref = ctx.cfg.rl.references;
-    let (ms, sum) = evaluate_policy(&c.plant, &c.env, &run.policy, nref, EVAL_SEED)?;
+    let ms =
+        ThesisEvaluator::new(study_plant(&c.plant)?.build()?, c.env.clone(), nref, EVAL_SEED)?.metrics(&run.policy)?;
+    let sum = summarize(&ms);
     let mut te = Table::new(
         "rl_evaluation",
         &format!("The final policy on {nref} random references (seed {EVAL_SEED}, as cefas evaluate)"),
@@ -460,229 +388,45 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
 // Comparison
 // -------------------------------------------------------------------------------------------------------------
 
-/// A discrete LTI controller with inputs `[r; y]` and output `u` (the tracking LQG).
-pub struct SsController {
-    a: Mat,
-    b: Mat,
-    c: Mat,
-    d: Mat,
-    x: Vec<f64>,
-    ts: f64,
-    name: String,
-}
-
-impl SsController {
-    /// From a discrete model with two inputs `[r, y]` and one output.
-    pub fn new(sys: &Ss, name: &str) -> Result<Self> {
-        let ts = sys.ts().context("the controller must be discrete")?;
-        anyhow::ensure!(
-            sys.n_inputs() == 2 && sys.n_outputs() == 1,
-            "controller must map [r; y] to u"
-        );
-        Ok(SsController {
-            a: sys.a().clone(),
-            b: sys.b().clone(),
-            c: sys.c().clone(),
-            d: sys.d().clone(),
-            x: vec![0.0; sys.n_states()],
-            ts,
-            name: name.into(),
-        })
-    }
-}
-
-impl Controller for SsController {
-    fn n_measurements(&self) -> usize {
-        1
-    }
-    fn n_controls(&self) -> usize {
-        1
-    }
-    fn sample_time(&self) -> f64 {
-        self.ts
-    }
-    fn reset(&mut self) {
-        self.x.iter_mut().for_each(|v| *v = 0.0);
-    }
-    fn update(&mut self, _t: f64, r: &[f64], y: &[f64], u: &mut [f64]) {
-        let w = [r[0], y[0]];
-        let n = self.x.len();
-        let mut out = 0.0;
-        for j in 0..n {
-            out += self.c[(0, j)] * self.x[j];
-        }
-        for (k, wk) in w.iter().enumerate() {
-            out += self.d[(0, k)] * wk;
-        }
-        let mut xn = vec![0.0; n];
-        for i in 0..n {
-            let mut v = 0.0;
-            for j in 0..n {
-                v += self.a[(i, j)] * self.x[j];
-            }
-            for (k, wk) in w.iter().enumerate() {
-                v += self.b[(i, k)] * wk;
-            }
-            xn[i] = v;
-        }
-        self.x = xn;
-        u[0] = out;
-    }
-    fn name(&self) -> String {
-        self.name.clone()
-    }
-}
-
-/// The MPa model of an identified plant and its environment (`cefas train`'s defaults for the plant).
-fn plant_mpa(name: &str) -> Result<(Tf, EnvParams)> {
-    anyhow::ensure!(thesis_tf(name).is_some(), "no such model");
-    let env = plant_defaults(name).env;
-    Ok((linear_model(name, &env)?.0, env))
-}
-
-/// Discrete PIDF from `pidtune` (60° phase margin) on the MPa model, clamping anti-windup (`cefas evaluate`'s).
-pub fn pid_controller(g: &Tf, env: &EnvParams) -> Result<(cefas_control::DiscretePid, String)> {
-    let (pid, k) = tuned_pid(g, env)?;
-    Ok((
-        pid,
-        format!(
-            "pidtune PIDF: Kp {:.3e}, Ki {:.3e}, Kd {:.3e}, Tf {:.3e}",
-            k.kp, k.ki, k.kd, k.tf
-        ),
-    ))
-}
-
-/// Weights `(q_y, q_i, q_n, r_n)` of the comparison's tracking LQG: output 1/(10 MPa)² (Bryson's rule), integral
-/// of the error 1e-4 /(MPa·s)², input 1/u_max² (set from the plant's range); Kalman filter with input noise 1 V²
-/// and measurement noise 0.01 MPa².
-pub const LQG_WEIGHTS: (f64, f64, f64, f64) = (0.01, 1e-4, 1.0, 0.01);
-
-/// Discrete tracking LQG (integral action, cefas-control `lqg_tracking`) on the zoh model at the env's Ts.
-pub fn lqg_controller(g: &Tf, env: &EnvParams) -> Result<(SsController, String)> {
-    let (qy, qi, qn, rn) = LQG_WEIGHTS;
-    let sys = c2d_zoh(&tf2ss(g)?, env.sample_time)?;
-    let n = sys.n_states();
-    let c = sys.c().clone();
-    let mut q = Mat::zeros(n + 1, n + 1);
-    for i in 0..n {
-        for j in 0..n {
-            q[(i, j)] = qy * c[(0, i)] * c[(0, j)];
-        }
-    }
-    q[(n, n)] = qi;
-    let umax = env.u_max.abs().max(env.u_min.abs());
-    let r = linalg::diag(&[1.0 / (umax * umax)]);
-    let d = lqg_tracking(&sys, &q, &r, Some(sys.b()), &linalg::diag(&[qn]), &linalg::diag(&[rn]))?;
-    let worst = d
-        .closed_loop()?
-        .poles()?
-        .iter()
-        .map(|p| p.norm())
-        .fold(0.0f64, f64::max);
-    Ok((
-        SsController::new(&d.controller, "tracking LQG")?,
-        format!("discrete LQI + Kalman, largest closed-loop |z| = {worst:.6}"),
-    ))
-}
-
-/// Metrics of one controller on one plant over the references.
-pub struct CompareResult {
-    /// Plant.
-    pub plant: String,
-    /// Controller.
-    pub controller: String,
-    /// Design note (or why it is missing).
-    pub note: String,
-    /// Per-reference metrics (empty: not run).
-    pub metrics: Vec<Metrics>,
-    /// Trajectory at the middle reference, for the figure.
-    pub trajectory: Option<Trajectory>,
-}
-
-/// Runs PID, LQG and (on tf21_sys) the RL policy on `plant` in `cefas evaluate`'s sampled loop.
-pub fn compare_plant(plant: &str, refs: &[f64], policy: Option<&Policy>) -> Result<Vec<CompareResult>> {
-    let (g, env) = plant_mpa(plant)?;
-    let r_mid = 0.5 * (env.reference_min + env.reference_max);
-    let mut out = Vec::new();
-    let mut ctrls: Vec<(String, Result<(Box<dyn Controller>, String)>)> = vec![
-        (
-            "PID".into(),
-            pid_controller(&g, &env).map(|(c, n)| (Box::new(c) as Box<dyn Controller>, n)),
-        ),
-        (
-            "LQG".into(),
-            lqg_controller(&g, &env).map(|(c, n)| (Box::new(c) as Box<dyn Controller>, n)),
-        ),
-    ];
-    match policy {
-        Some(p) => ctrls.push((
-            "RL (DDPG)".into(),
-            PolicyController::new(p.clone(), env.clone()).map(|c| {
-                (
-                    Box::new(c) as Box<dyn Controller>,
-                    format!("policy {:016x}", p.checksum()),
-                )
-            }),
-        )),
-        None => ctrls.push((
-            "RL (DDPG)".into(),
-            Err(anyhow::anyhow!(
-                "not trained on {plant} in this report (cefas train --plant {plant})"
-            )),
-        )),
-    }
-    for (name, c) in ctrls {
-        match c {
-            Ok((mut ctrl, note)) => {
-                let mut pl = build_plant(plant)?;
-                let mut ms = Vec::with_capacity(refs.len());
-                for &r in refs {
-                    ms.push(metrics(&rollout_controller(&mut pl, ctrl.as_mut(), &env, r)?));
-                }
-                let tr = rollout_controller(&mut pl, ctrl.as_mut(), &env, r_mid)?;
-                out.push(CompareResult {
-                    plant: plant.into(),
-                    controller: name,
-                    note,
-                    metrics: ms,
-                    trajectory: Some(tr),
-                });
-            }
-            Err(e) => out.push(CompareResult {
-                plant: plant.into(),
-                controller: name,
-                // the first clause: pidtune explains a failure at length
-                note: format!("{e:#}").split(';').next().unwrap_or_default().to_string(),
-                metrics: vec![],
-                trajectory: None,
-            }),
-        }
-    }
-    Ok(out)
-}
-
-/// Controller comparison per plant: PID, LQG and RL side by side in one sampled loop, and `cefas compare`'s
-/// table (thesis' and tuned PID on every plant, the nonlinear line included).
+/// Controller comparison per plant: PID, LQG and the report's RL policy side by side, computed by
+/// [`evaluate_controllers`] exactly as `cefas evaluate --policy DIR/rl --plant P` computes it, and `cefas
+/// compare`'s table (thesis' and tuned PID on every plant, the nonlinear line included).
 pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
     let run = rl_run(ctx)?;
     let mut s = Section::default();
     let nref = ctx.cfg.rl.references;
+    let algo = match run.config.agent.algorithm {
+        cefas_rl::Algorithm::Ddpg => "ddpg",
+        cefas_rl::Algorithm::Td3 => "td3",
+    };
+    let policy = PolicyUnderTest {
+        name: algo.into(),
+        policy: run.policy.clone(),
+        env: run.config.env.clone(),
+        note: format!(
+            "policy {:016x} trained on {} in this report",
+            run.policy.checksum(),
+            run.config.plant
+        ),
+    };
     s.text.push(format!(
-        "Every controller runs in the same sampled loop (that of cefas evaluate): Ts = 0.1 s, the pressure (MPa) \
-         measured each sample, the voltage clipped to the plant's range, 200 s per reference, a run stopped when \
-         the pressure leaves −50..150 MPa. {nref} references from U(20, 80) MPa (seed {EVAL_SEED}). PID: cefas' \
-         pidtune PIDF (60° phase margin). LQG: discrete tracking LQG with integral action (Bryson weights). RL: \
-         the policy of the previous section (trained on tf21_sys only)."
+        "Every controller runs in the one closed loop of cefas-control, exactly as cefas evaluate --policy {}/rl \
+         --plant P runs it: the plant's sample time and voltage limits, the pressure (MPa) measured each sample, a \
+         run stopped when the pressure leaves the termination band, each run as long as the plant's time scale \
+         (tf71: 1000 s; the others 200 s). {nref} references from the plant's range (seed {EVAL_SEED}). PID: \
+         cefas' pidtune PIDF (60° phase margin). LQG: cefas-control's tracking LQG (LQI + Kalman, per-plant \
+         weights). RL: the policy of the previous section, trained on {} only, run on every plant.",
+        ctx.out.display(),
+        run.config.plant
     ));
-    let env0 = plant_defaults("tf21_sys").env;
-    let refs = references(&env0, nref, &mut rand_chacha::ChaCha8Rng::seed_from_u64(EVAL_SEED));
     let mut tab = Table::new(
         "comparison",
-        "PID, LQG and RL per plant on the same references: terminations, steady-state error (% of r, last 20 s), \
-         IAE, overshoot, references settled (2 %)",
+        "PID, LQG and RL per plant on the same references: terminations, steady-state error (% of r, last 10 % of \
+         the horizon), IAE, overshoot, references settled (2 %)",
         &[
             "plant",
             "controller",
+            "horizon (s)",
             "references",
             "terminations",
             "mean steady-state error (%)",
@@ -694,33 +438,20 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
         ],
     );
     let mut panels = Vec::new();
-    for plant in ["tf21_sys", "tf71", "tf051"] {
+    for plant in STUDY_PLANTS.iter().filter(|p| **p != "line") {
         ctx.progress(&format!("comparison: {plant}"));
-        let pol = (plant == "tf21_sys").then_some(&run.policy);
-        let res = compare_plant(plant, &refs, pol)?;
-        let (_, env) = plant_mpa(plant)?;
-        let r_mid = 0.5 * (env.reference_min + env.reference_max);
-        let mut p = Panel::new(format!("{plant}: reference {r_mid} MPa"), "time (s)", "pressure (MPa)");
-        for (i, r) in res.iter().enumerate() {
-            if r.metrics.is_empty() {
-                tab.row(vec![
-                    r.plant.clone().into(),
-                    r.controller.clone().into(),
-                    Cell::Num(0.0),
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    format!("not run: {}", r.note).into(),
-                ]);
-                continue;
-            }
-            let sm = summarize(&r.metrics);
+        let ev = evaluate_controllers(plant, nref, EVAL_SEED, Some(&policy))?;
+        let mut p = Panel::new(
+            format!("{plant}: reference {} MPa", ev.middle_reference),
+            "time (s)",
+            "pressure (MPa)",
+        );
+        for (i, c) in ev.controllers.iter().enumerate() {
+            let sm = &c.summary;
             tab.row(vec![
-                r.plant.clone().into(),
-                r.controller.clone().into(),
+                (*plant).into(),
+                c.label.clone().into(),
+                Cell::Num(ev.horizon_s),
                 Cell::Num(sm.n as f64),
                 Cell::Num(sm.terminations as f64),
                 Cell::Num(sm.mean_steady_state_error_pct),
@@ -728,18 +459,36 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
                 Cell::Num(sm.mean_iae),
                 Cell::Num(sm.mean_overshoot_pct),
                 Cell::Num(sm.settled as f64),
-                r.note.clone().into(),
+                c.note.clone().into(),
             ]);
-            if let Some(tr) = &r.trajectory {
-                let y: Vec<f64> = tr.y.iter().map(|v| v.clamp(-60.0, 160.0)).collect();
-                let label = format!("{}{}", r.controller, if tr.terminated { " (terminated)" } else { "" });
-                p.series.push(Series::new(label, traj_t(tr), y).color(i));
-            }
+            let tr = &c.trajectory;
+            let y: Vec<f64> = tr.y[0].iter().map(|v| v.clamp(-60.0, 160.0)).collect();
+            let label = format!("{}{}", c.label, if tr.terminated { " (terminated)" } else { "" });
+            p.series.push(Series::new(label, tr.t.clone(), y).color(i));
+        }
+        for m in &ev.missing {
+            tab.row(vec![
+                (*plant).into(),
+                m.split(':').next().unwrap_or_default().to_uppercase().into(),
+                Cell::Num(ev.horizon_s),
+                Cell::Num(0.0),
+                Cell::Empty,
+                Cell::Empty,
+                Cell::Empty,
+                Cell::Empty,
+                Cell::Empty,
+                Cell::Empty,
+                format!("not run: {m}").into(),
+            ]);
         }
         p.series.push(
-            Series::new("reference", vec![0.0, env.final_time], vec![r_mid, r_mid])
-                .dashed()
-                .color(plot::GREY),
+            Series::new(
+                "reference",
+                vec![0.0, ev.horizon_s],
+                vec![ev.middle_reference, ev.middle_reference],
+            )
+            .dashed()
+            .color(plot::GREY),
         );
         p.legend = plot::Legend::LowerRight;
         panels.push(p);
@@ -754,50 +503,11 @@ pub fn sec_comparison(ctx: &Ctx) -> Result<Outcome> {
     // cefas compare's table: the thesis' gains and the tuned PID on every plant, nonlinear line included
     ctx.progress("comparison: PID table of cefas compare");
     let lp = &ctx.cfg.line_pid;
-    let rows = compare::rows(lp.pressure, lp.step_percent, lp.ts)?;
-    let mut tc = Table::new(
-        "comparison_pid",
-        "cefas compare: table 5.2's gains and cefas' pidtune on every plant (continuous LTI loops; the nonlinear \
-         line in the sampled loop)",
-        &[
-            "plant",
-            "controller",
-            "Kp",
-            "Ki",
-            "Kd",
-            "N",
-            "rise time (s)",
-            "settling time (s)",
-            "overshoot (%)",
-            "phase margin (deg)",
-            "stability",
-            "note",
-        ],
-    );
-    for r in rows {
-        let (kp, ki, kd, n) =
-            r.gains
-                .map(|g| (g.kp, g.ki, g.kd, g.n()))
-                .unwrap_or((f64::NAN, f64::NAN, f64::NAN, f64::NAN));
-        tc.row(vec![
-            r.plant.into(),
-            r.controller.into(),
-            Cell::Num(kp),
-            Cell::Num(ki),
-            Cell::Num(kd),
-            Cell::Num(n),
-            Cell::Num(r.rise),
-            Cell::Num(r.settling),
-            Cell::Num(r.overshoot),
-            Cell::Num(r.phase_margin),
-            if r.stable { "Stable" } else { "Unstable" }.into(),
-            r.note.into(),
-        ]);
-    }
-    s.tables.push(tc);
+    let rows = table_5_2::rows(lp.pressure, lp.step_percent, lp.ts)?;
+    s.tables.push(table_5_2::table(&rows));
     s.notes.push(
-        "LQG and RL on the nonlinear line are not compared: LQG needs a linear model (the line's linearization \
-         is an integrator times a lightly damped mode), and the agent is trained on tf21_sys only."
+        "LQG and RL on the nonlinear line are compared by cefas evaluate --plant line (its LQG is designed on the \
+         line's reduced linearization about 50 MPa); the report keeps to the identified models here."
             .into(),
     );
     if ctx.quick {

@@ -1,0 +1,6 @@
+//! The report's sections, one file per group of thesis chapters; each section is a function
+//! `fn(&Ctx) -> Result<Outcome>` callable without the binary.
+
+pub mod control;
+pub mod identification;
+pub mod models;
