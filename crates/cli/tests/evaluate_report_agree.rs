@@ -9,8 +9,12 @@ fn cefas() -> Command {
     Command::new(env!("CARGO_BIN_EXE_cefas"))
 }
 
+/// Equal to 1e-9 relative; `cefas evaluate`'s JSON writes a non-finite figure as `null` (read here as NaN),
+/// which matches any non-finite value of the report's CSV (`inf`, `NaN`).
 fn close(a: f64, b: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+    (!a.is_finite() && !b.is_finite() && (a.is_nan() || b.is_nan() || a == b))
+        || a == b
+        || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
 #[test]

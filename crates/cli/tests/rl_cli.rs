@@ -141,10 +141,12 @@ fn evaluate_compares_with_lqg_on_every_plant() {
         let sse = lqg["summary"]["mean_steady_state_error_pct"].as_f64().unwrap();
         let tol = if plant == "tf21_sys" { 0.01 } else { 2.0 };
         assert!(sse < tol, "{plant}: LQG steady-state error {sse} %");
-        assert!(
-            v["controllers"].as_array().unwrap().iter().any(|c| c["name"] == "pid"),
-            "{plant}"
-        );
+        // PID: run, or (tf051, whose poles sit on the imaginary axis: pidtune finds no stable design) listed as
+        // not compared with pidtune's reason, as the report does (before the unification `cefas evaluate` ran
+        // a zero PID in its place)
+        let pid_run = v["controllers"].as_array().unwrap().iter().any(|c| c["name"] == "pid");
+        let pid_missing = v["missing"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().starts_with("pid:"));
+        assert!(pid_run || (plant == "tf051" && pid_missing), "{plant}: {v}");
     }
 }
 

@@ -30,7 +30,7 @@ pub struct LineRecord {
 /// Runs `line` from its current state for `n` samples of `ts` seconds with the voltage of `profile` (piecewise
 /// constant: `(t_i, v_i)` holds `v_i` from `t_i` on; 0 before the first point), recording each sample. A plant
 /// error (a refused bite, a closed gap) ends the run and is reported in [`LineRecord::stopped`].
-pub fn run_open_loop(line: &mut Line, profile: &[(f64, f64)], ts: f64, n: usize) -> LineRecord {
+pub fn run_line_open_loop(line: &mut Line, profile: &[(f64, f64)], ts: f64, n: usize) -> LineRecord {
     let mut rows: Vec<[f64; 9]> = Vec::with_capacity(n + 1);
     let mut y = [0.0];
     let record = |l: &Line, t: f64, v: f64, rows: &mut Vec<[f64; 9]>, y: &mut [f64; 1]| {

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use cefas_plant::open_loop::{run_open_loop, LineRecord, LINE_RECORD_COLUMNS};
+use cefas_plant::open_loop::{run_line_open_loop, LineRecord, LINE_RECORD_COLUMNS};
 use cefas_plant::Line;
 use serde_json::json;
 
@@ -129,7 +129,7 @@ fn line(a: LineArgs) -> anyhow::Result<()> {
     let mut l = Line::new(&p).map_err(|e| input_error(e.to_string()))?;
     let n = samples.round() as usize;
     let name = p.line.output.name();
-    let LineRecord { rows, stopped } = run_open_loop(&mut l, &profile, a.ts, n);
+    let LineRecord { rows, stopped } = run_line_open_loop(&mut l, &profile, a.ts, n);
     let mut cols = LINE_RECORD_COLUMNS;
     cols[5] = name;
     if let Some(msg) = &stopped {
