@@ -67,6 +67,60 @@ pub enum PlantError {
         /// Why, in words.
         reason: String,
     },
+    /// A simulation of the dynamic line stopped at `time_s` because of `cause` (a refused bite, a closed gap, ...).
+    #[error("dynamic line stopped at t = {time_s:.4} s: {cause}")]
+    Stopped {
+        /// Simulated time of the stop (s).
+        time_s: f64,
+        /// Why.
+        cause: Box<PlantError>,
+    },
+    /// The strip reached its solidus: the run melts it.
+    #[error(
+        "strip melted at t = {time_s:.4} s: {location} temperature {temperature_k:.2} K >= solidus {solidus_k:.2} K"
+    )]
+    StripMelted {
+        /// Simulated time (s).
+        time_s: f64,
+        /// Where (`gap`, `heated line at x = 1.234 m`).
+        location: String,
+        /// The temperature reached (K).
+        temperature_k: f64,
+        /// The solidus of the parameters (K).
+        solidus_k: f64,
+    },
+    /// A state left its physical range (density outside (0, 1], a non-finite value, ...).
+    #[error("{quantity} = {value:.6e} left its range [{min:.6e}, {max:.6e}] at t = {time_s:.4} s")]
+    StateOutOfRange {
+        /// The quantity, with its unit.
+        quantity: String,
+        /// Its value.
+        value: f64,
+        /// Lower end of the admissible range.
+        min: f64,
+        /// Upper end of the admissible range.
+        max: f64,
+        /// Simulated time (s).
+        time_s: f64,
+    },
+    /// The actuator cannot hold the nominal roll force (the force budget of the dynamic line).
+    #[error(
+        "force budget exceeded: nominal roll force {roll_force_n:.4e} N needs {actuator_force_n:.4e} N at the \
+         actuator and {required_current_a:.4} A of motor current; the limit is {current_limit_a:.4} A \
+         ({available_roll_force_n:.4e} N at the rolls)"
+    )]
+    ForceBudgetExceeded {
+        /// Nominal roll force (N).
+        roll_force_n: f64,
+        /// Force the actuator must apply through the transmission (N).
+        actuator_force_n: f64,
+        /// Motor current needed to hold it at rest (A).
+        required_current_a: f64,
+        /// Usable motor current (A).
+        current_limit_a: f64,
+        /// Roll force the actuator can hold at that current (N).
+        available_roll_force_n: f64,
+    },
     /// An error of the LTI core.
     #[error(transparent)]
     Lti(#[from] cefas_lti::LtiError),

@@ -6,12 +6,14 @@
 //! - [`line`]: actuator + gap + rolling coupled as one [`cefas_lti::Plant`];
 //! - [`linearize`]: trim and Jacobian linearization of the line;
 //! - [`structure`]: naive and scaled rank tests and per-mode PBH tests;
-//! - [`catalog`]: tf051, tf71, tf21_sys and tf71_LA.
+//! - [`catalog`]: tf051, tf71, tf21_sys and tf71_LA;
+//! - [`dynamic`]: the dynamic (thermo-electro-mechanical, two-way coupled) CEFAS line as a MIMO plant.
 //!
 //! The physics, the equations and every deviation from the thesis are in `docs/model.md`.
 
 pub mod actuator;
 pub mod catalog;
+pub mod dynamic;
 pub mod error;
 pub mod line;
 pub mod linearize;
@@ -20,6 +22,7 @@ pub mod rolling;
 pub mod structure;
 
 pub use actuator::{Actuator, ActuatorPlant, StopMode};
+pub use dynamic::{DynamicLine, DynamicLineParams};
 pub use error::{PlantError, Result};
 pub use line::Line;
 pub use params::{ActuatorModelKind, ActuatorParams, Coupling, LineOutput, LineParams, PlantParams, RollingParams};

@@ -243,7 +243,7 @@ pub struct PlantParams {
     pub line: LineParams,
 }
 
-fn finite(field: &str, v: f64) -> Result<()> {
+pub(crate) fn finite(field: &str, v: f64) -> Result<()> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -251,7 +251,7 @@ fn finite(field: &str, v: f64) -> Result<()> {
     }
 }
 
-fn positive(field: &str, v: f64) -> Result<()> {
+pub(crate) fn positive(field: &str, v: f64) -> Result<()> {
     finite(field, v)?;
     if v > 0.0 {
         Ok(())
@@ -260,7 +260,7 @@ fn positive(field: &str, v: f64) -> Result<()> {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Result<()> {
+pub(crate) fn non_negative(field: &str, v: f64) -> Result<()> {
     finite(field, v)?;
     if v >= 0.0 {
         Ok(())

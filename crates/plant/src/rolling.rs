@@ -212,42 +212,15 @@ impl RollingModel {
         if h_f >= h0 {
             return Ok(RollingState::no_contact(p, h_f));
         }
-        let r = p.roll_radius_m;
-        let mu = p.friction;
         let dh = h0 - h_f;
-        // 1 - cos(alpha) = 2 sin^2(alpha/2): accurate for tiny drafts too.
-        let alpha = 2.0 * (dh / (4.0 * r)).sqrt().min(1.0).asin();
-        let max_angle = mu.atan();
-        if alpha > max_angle {
-            return Err(PlantError::BiteRefused {
-                draft: dh,
-                bite_angle: alpha,
-                max_angle,
-                max_draft: self.max_draft(),
-            });
-        }
         let strain = (dh / h_f).ln_1p();
-        let flow = p.strength_coefficient_pa * strain.powf(p.hardening_exponent) / (p.hardening_exponent + 1.0);
+        let flow = power_law_mean_flow_stress(p.strength_coefficient_pa, p.hardening_exponent, strain);
         let yp = 2.0 / 3f64.sqrt() * flow;
-        let s = (r / h_f).sqrt();
-        let big_h = |phi: f64| 2.0 * s * (s * phi).atan();
-        let h0_big = big_h(alpha);
-        let hn = 0.5 * h0_big - strain / (2.0 * mu);
-        if hn <= 0.0 {
-            return Err(PlantError::NoNeutralPoint {
-                mu_h0: mu * h0_big,
-                strain,
-            });
-        }
-        let phi_n = (hn / (2.0 * s)).tan() / s;
-        let h_of = |phi: f64| h_f + 2.0 * r * (1.0 - phi.cos());
-        let exit = |phi: f64| yp * h_of(phi) / h_f * (mu * big_h(phi)).exp();
-        let entry = |phi: f64| yp * h_of(phi) / h0 * (mu * (h0_big - big_h(phi))).exp();
-        let w = p.width();
-        let integral =
-            simpson(exit, 0.0, phi_n, p.quadrature_panels) + simpson(entry, phi_n, alpha, p.quadrature_panels);
-        let force = w * r * integral;
-        let l = (r * dh).sqrt();
+        let hill = friction_hill(h0, h_f, p.roll_radius_m, p.friction, p.width(), yp, p.quadrature_panels)?;
+        let (r, mu, w, l) = (p.roll_radius_m, p.friction, p.width(), hill.contact_length);
+        let alpha = hill.bite_angle;
+        let phi_n = hill.neutral_angle;
+        let force = hill.force;
         let h_ave = 0.5 * (h0 + h_f);
         let force_cf = 1.15 * l * w * flow * (1.0 + mu * l / (2.0 * h_ave));
         let torque = force * l / 2.0;
@@ -271,9 +244,74 @@ impl RollingModel {
             power: 2.0 * torque * omega,
             mean_pressure: force / (w * l),
             mean_pressure_closed_form: force_cf / (w * l),
-            peak_pressure: exit(phi_n),
+            peak_pressure: hill.peak_pressure,
             roll_radius: r,
             friction: mu,
         })
     }
+}
+
+/// Average flow stress of the power-law material `Y = k eps^n` over a pass of strain `eps_1`:
+/// `Ybar_f = k eps_1^n / (n + 1)` (thesis eq. 3.4 in its textbook reading, `model-notes.md`).
+pub fn power_law_mean_flow_stress(k: f64, n: f64, strain: f64) -> f64 {
+    k * strain.max(0.0).powf(n) / (n + 1.0)
+}
+
+/// The friction hill of one pass for a given plane-strain flow stress `Y'` (constant over the arc).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FrictionHill {
+    /// Bite angle `alpha` (rad).
+    pub bite_angle: f64,
+    /// Neutral angle `phi_n` (rad from the exit).
+    pub neutral_angle: f64,
+    /// Contact length `L = sqrt(R (h_0 - h_f))` (m).
+    pub contact_length: f64,
+    /// Roll force `F = w R int_0^alpha p dphi` (N).
+    pub force: f64,
+    /// Peak (neutral-point) pressure (Pa).
+    pub peak_pressure: f64,
+}
+
+/// The slab-method friction hill (module documentation) for entry thickness `h0 > h_f > 0`, roll radius `r`,
+/// friction `mu`, width `w`, plane-strain flow stress `yp` and `panels` Simpson panels per branch.
+///
+/// The one home of the friction-hill integral: [`RollingModel::solve_exit`] (thesis flow law) and the dynamic
+/// line (temperature- and rate-dependent porous flow stress) both call it. Errors: [`PlantError::BiteRefused`]
+/// when `alpha > atan(mu)`, [`PlantError::NoNeutralPoint`] when the rolls slip.
+pub fn friction_hill(h0: f64, h_f: f64, r: f64, mu: f64, w: f64, yp: f64, panels: usize) -> Result<FrictionHill> {
+    let dh = h0 - h_f;
+    // 1 - cos(alpha) = 2 sin^2(alpha/2): accurate for tiny drafts too.
+    let alpha = 2.0 * (dh / (4.0 * r)).sqrt().min(1.0).asin();
+    let max_angle = mu.atan();
+    if alpha > max_angle {
+        return Err(PlantError::BiteRefused {
+            draft: dh,
+            bite_angle: alpha,
+            max_angle,
+            max_draft: 2.0 * r * (1.0 - max_angle.cos()),
+        });
+    }
+    let strain = (dh / h_f).ln_1p();
+    let s = (r / h_f).sqrt();
+    let big_h = |phi: f64| 2.0 * s * (s * phi).atan();
+    let h0_big = big_h(alpha);
+    let hn = 0.5 * h0_big - strain / (2.0 * mu);
+    if hn <= 0.0 {
+        return Err(PlantError::NoNeutralPoint {
+            mu_h0: mu * h0_big,
+            strain,
+        });
+    }
+    let phi_n = (hn / (2.0 * s)).tan() / s;
+    let h_of = |phi: f64| h_f + 2.0 * r * (1.0 - phi.cos());
+    let exit = |phi: f64| yp * h_of(phi) / h_f * (mu * big_h(phi)).exp();
+    let entry = |phi: f64| yp * h_of(phi) / h0 * (mu * (h0_big - big_h(phi))).exp();
+    let integral = simpson(exit, 0.0, phi_n, panels) + simpson(entry, phi_n, alpha, panels);
+    Ok(FrictionHill {
+        bite_angle: alpha,
+        neutral_angle: phi_n,
+        contact_length: (r * dh).sqrt(),
+        force: w * r * integral,
+        peak_pressure: exit(phi_n),
+    })
 }
