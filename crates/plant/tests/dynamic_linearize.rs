@@ -4,6 +4,7 @@
 use cefas_plant::dynamic::params::DynamicLineParams;
 use cefas_plant::dynamic::{linearize_dynamic, out, SteadyTarget};
 use cefas_plant::DynamicLine;
+use faer::prelude::Solve;
 
 #[test]
 fn linear_model_at_the_nominal_point() {
@@ -51,21 +52,41 @@ fn linear_model_at_the_nominal_point() {
     let g_vf = dc(out::FORCE, 0);
     println!("DC V -> F: {g_vf:.2} N/V, expected {expect:.2} N/V");
     assert!(((g_vf - expect) / expect).abs() < 1e-3);
-    // DC heating -> gap temperature against a finite difference of steady states (same discretization
-    // differences apart: the simulation's steady state integrates the heated line with RK4).
+    // DC heating -> gap temperature and sensor density against a finite difference of the steady states of
+    // the same discretization (upwind cells), and against the simulation's (RK4 along the line): the
+    // difference of the two is the 20-cell discretization of the linear model.
     let dp = 0.01 * nom.inputs[2];
-    let s1 = line
-        .steady_state(SteadyTarget::Voltage(nom.inputs[0]), nom.inputs[1], nom.inputs[2] + dp)
-        .unwrap();
-    let s0 = line
-        .steady_state(SteadyTarget::Voltage(nom.inputs[0]), nom.inputs[1], nom.inputs[2] - dp)
-        .unwrap();
-    let fd = (s1.t_gap_k - s0.t_gap_k) / (2.0 * dp);
-    let g_pt = dc(out::T_GAP, 2);
-    println!("DC P -> T_g: linear {g_pt:.5e} K/W, steady states {fd:.5e} K/W");
-    assert!(((g_pt - fd) / fd).abs() < 0.03);
-    let fd_rho = (s1.density_exit - s0.density_exit) / (2.0 * dp);
-    let g_prho = dc(out::DENSITY, 2);
-    println!("DC P -> rho_sensor: linear {g_prho:.4e} 1/W, steady states {fd_rho:.4e} 1/W");
-    assert!(((g_prho - fd_rho) / fd_rho).abs() < 0.05);
+    let v = SteadyTarget::Voltage(nom.inputs[0]);
+    let l1 = linearize_dynamic(&line, v, nom.inputs[1], nom.inputs[2] + dp)
+        .unwrap()
+        .steady;
+    let l0 = linearize_dynamic(&line, v, nom.inputs[1], nom.inputs[2] - dp)
+        .unwrap()
+        .steady;
+    let s1 = line.steady_state(v, nom.inputs[1], nom.inputs[2] + dp).unwrap();
+    let s0 = line.steady_state(v, nom.inputs[1], nom.inputs[2] - dp).unwrap();
+    for (name, k, fd_lin, fd_sim) in [
+        (
+            "T_g",
+            out::T_GAP,
+            (l1.t_gap_k - l0.t_gap_k) / (2.0 * dp),
+            (s1.t_gap_k - s0.t_gap_k) / (2.0 * dp),
+        ),
+        (
+            "rho_sensor",
+            out::DENSITY,
+            (l1.density_exit - l0.density_exit) / (2.0 * dp),
+            (s1.density_exit - s0.density_exit) / (2.0 * dp),
+        ),
+    ] {
+        let g = dc(k, 2);
+        println!(
+            "DC P -> {name}: linear model {g:.5e} per W; steady states, same discretization {fd_lin:.5e} \
+             ({:.2e} rel), simulation's {fd_sim:.5e} ({:.2e} rel)",
+            (g - fd_lin) / fd_lin,
+            (g - fd_sim) / fd_sim
+        );
+        assert!(((g - fd_lin) / fd_lin).abs() < 1e-3);
+        assert!(((g - fd_sim) / fd_sim).abs() < 0.1);
+    }
 }

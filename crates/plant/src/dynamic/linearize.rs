@@ -20,7 +20,8 @@
 //!
 //! with `T' = e'/c_p(T)`. The trim solves the same discretized equations ([`super::steady`] with upwind
 //! cells), so `f(z*, u*) = 0` up to the iteration tolerance (reported as `equilibrium_residual`). Jacobians by
-//! central differences with per-state scales; `cefas_lti::Ss::new(A, B, C, D)` in deviation coordinates.
+//! central differences with per-state scales (the actuator's own entries are linear, so exact to rounding; the
+//! strip stiffness enters through the load row); `cefas_lti::Ss::new(A, B, C, D)` in deviation coordinates.
 
 use cefas_lti::{Mat, Ss};
 use serde::Serialize;
@@ -314,12 +315,6 @@ pub fn linearize_dynamic(
         }
         for i in 0..ny {
             c[(i, j)] = (yp[i] - ym[i]) / (2.0 * del);
-        }
-    }
-    // Actuator block: exact (the dynamics are linear).
-    for i in 0..n_a {
-        for j in 0..n_a {
-            a[(i, j)] = act.a()[(i, j)];
         }
     }
     let mut b = Mat::zeros(n, 3);

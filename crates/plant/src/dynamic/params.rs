@@ -462,7 +462,7 @@ pub struct InputsParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NominalParams {
-    /// Nominal draft `h_in - h_f` (m). Default 2 mm.
+    /// Nominal draft `h_in - h_f` (m). Default 1.5 mm.
     pub draft_m: f64,
     /// Nominal roll speed (rpm). Default 1 rpm [T].
     pub roll_speed_rpm: f64,
@@ -473,7 +473,7 @@ pub struct NominalParams {
 impl Default for NominalParams {
     fn default() -> Self {
         NominalParams {
-            draft_m: 2e-3,
+            draft_m: 1.5e-3,
             roll_speed_rpm: 1.0,
             heating: 0.95e5,
         }
