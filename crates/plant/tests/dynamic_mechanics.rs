@@ -55,6 +55,7 @@ fn heating_off_thesis_law_matches_the_static_model() {
     let mut p = DynamicLineParams::thesis();
     p.numerics.friction_hill_panels = 64;
     let line = DynamicLine::new(p.clone()).unwrap();
+    let coarse = DynamicLine::new(DynamicLineParams::thesis()).unwrap();
     let rp = RollingParams::default();
     let rolling = RollingModel::new(rp).unwrap();
     for draft in [1e-4, 1e-3, 5e-3] {
@@ -67,6 +68,10 @@ fn heating_off_thesis_law_matches_the_static_model() {
             ss.force_n, st.force_integrated, ss.t_gap_k
         );
         assert!(rel.abs() < 1e-9);
+        let c = coarse.steady_state(SteadyTarget::Gap(h_f), 1.0, 0.0).unwrap();
+        let rel8 = (c.force_n - st.force_integrated) / st.force_integrated;
+        println!("  default 8 panels: rel {rel8:.2e}");
+        assert!(rel8.abs() < 1e-6);
     }
     // A steady state by voltage gives the force N_t K_t V/(h R_a), and the static model agrees at its gap.
     let ss = line.steady_state(SteadyTarget::Voltage(5.0), 1.0, 0.0).unwrap();

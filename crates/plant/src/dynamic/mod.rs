@@ -834,8 +834,6 @@ impl DynamicLine {
     fn slow_step(&mut self, v_a: f64, omega_ref: f64, heat: f64, h_s: f64) -> Result<()> {
         let n_m = (h_s / self.p.numerics.gap_update_s * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let h_m = h_s / n_m as f64;
-        let n_f = (h_m / self.p.numerics.fast_step_s * (1.0 - 1e-12)).ceil().max(1.0) as usize;
-        let h_f = h_m / n_f as f64;
         let eta = self.p.thermal.deformation_heat_efficiency;
         let tau = self.p.rolls.speed_time_constant_s;
         let decay = (-h_m / tau).exp();
@@ -846,6 +844,16 @@ impl DynamicLine {
         for m in 0..n_m {
             self.core.time = t0 + m as f64 * h_m;
             self.gap_update()?;
+            // Fast step: at most fast_step_s and 0.1/omega_c (load on the strip's tangent stiffness).
+            let k_load = self.core.tan_k / (n_t * n_t);
+            let omega_c = (k_load / self.p.actuator.load_mass_kg).sqrt();
+            let h_max = if omega_c > 0.0 {
+                self.p.numerics.fast_step_s.min(0.1 / omega_c)
+            } else {
+                self.p.numerics.fast_step_s
+            };
+            let n_f = (h_m / h_max * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+            let h_f = h_m / n_f as f64;
             def_j += eta * self.core.gap.plastic_power_w * h_m;
             let w0 = self.core.omega_r;
             self.core.omega_r = omega_ref + (w0 - omega_ref) * decay;

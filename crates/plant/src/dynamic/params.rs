@@ -240,7 +240,7 @@ pub struct PorousParams {
     pub poisson_exponent: f64,
     /// Largest exit density of one pass. 0.99 [A].
     pub max_density: f64,
-    /// RK4 sub-steps of `d rho / d eps` over the pass. 10 [A].
+    /// RK4 sub-steps of `d rho / d eps` over the pass. 4 [A].
     pub densification_substeps: usize,
 }
 
@@ -252,7 +252,7 @@ impl Default for PorousParams {
             shima_oyane_m: 5.0,
             poisson_exponent: 1.92,
             max_density: 0.99,
-            densification_substeps: 10,
+            densification_substeps: 4,
         }
     }
 }
@@ -418,23 +418,26 @@ impl Default for SensorParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NumericsParams {
-    /// Fast group step (actuator, load, gap): exact zoh of the actuator with the roll force held (s). 5e-4.
+    /// Longest fast-group step (actuator, load, gap): exact zoh of the actuator with the roll force held (s).
+    /// The step used is the shorter of this and `0.1 / omega_c`, `omega_c = sqrt(k_strip / (N_t^2 M_L))` the
+    /// load's frequency on the strip's tangent stiffness, so the held force stays accurate for stiff strips
+    /// (thesis, `N_t = 1`: about 0.14 ms). Default 5e-3.
     pub fast_step_s: f64,
-    /// Interval of the full gap algebra (flow stress, densification, friction hill and its slope) (s). 0.02.
+    /// Interval of the full gap algebra (flow stress, densification, friction hill and its slope) (s). 0.05.
     pub gap_update_s: f64,
     /// Slow group step (heated line, gap and roll temperatures, density transport) (s). 0.1.
     pub thermal_step_s: f64,
-    /// Simpson panels per branch of the friction hill. 16.
+    /// Simpson panels per branch of the friction hill. 8 (within 1e-6 of 64 panels, test `dynamic_mechanics`).
     pub friction_hill_panels: usize,
 }
 
 impl Default for NumericsParams {
     fn default() -> Self {
         NumericsParams {
-            fast_step_s: 5e-4,
-            gap_update_s: 0.02,
+            fast_step_s: 5e-3,
+            gap_update_s: 0.05,
             thermal_step_s: 0.1,
-            friction_hill_panels: 16,
+            friction_hill_panels: 8,
         }
     }
 }

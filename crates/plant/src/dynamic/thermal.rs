@@ -164,6 +164,7 @@ pub struct HeatedLine {
     cap: usize,
     head: usize,
     count: usize,
+    total: f64,
     len: Vec<f64>,
     e: Vec<f64>,
     t: Vec<f64>,
@@ -185,6 +186,7 @@ impl HeatedLine {
             cap,
             head: 0,
             count: 0,
+            total: 0.0,
             len: vec![0.0; cap],
             e: vec![0.0; cap],
             t: vec![0.0; cap],
@@ -205,26 +207,41 @@ impl HeatedLine {
         self.count
     }
 
+    #[inline]
     fn idx(&self, k: usize) -> usize {
-        // k = 0 is the oldest (nearest the gap).
-        (self.head + k) % self.cap
+        // k = 0 is the oldest (nearest the gap); no division in the hot loops.
+        let j = self.head + k;
+        if j >= self.cap {
+            j - self.cap
+        } else {
+            j
+        }
+    }
+
+    #[inline]
+    fn pop_oldest(&mut self) {
+        self.total -= self.len[self.head];
+        self.head = if self.head + 1 == self.cap { 0 } else { self.head + 1 };
+        self.count -= 1;
     }
 
     /// Fills the line `[0, L_h]` (plus one cell beyond) with cells of length about `cell_m`, temperatures from
     /// `temp_at(x)` (x from the entry), density `rho`, thickness `h`, percolation factor `s`.
     pub fn fill(&mut self, props: &ThermalProps, cell_m: f64, rho: f64, h: f64, s: f64, temp_at: impl Fn(f64) -> f64) {
-        let n = ((self.length_m / cell_m.max(self.min_cell)).ceil() as usize).clamp(1, self.cap - 8);
-        let l = self.length_m / n as f64;
+        // n + 1 equal cells of length l with (n + 1/2) l = L_h: the oldest straddles L_h by half a cell, the
+        // newest starts at the entry, every cell at least `cell_m` long (so the first entering material starts a
+        // new cell).
+        let cell = cell_m.max(self.min_cell);
+        let n = ((self.length_m / cell - 0.5).floor().max(0.0) as usize).min(self.cap - 8);
+        let l = self.length_m / (n as f64 + 0.5);
         self.head = 0;
         self.count = 0;
-        // Oldest first: the oldest cell straddles L_h by half a cell, the newest ends at the entry.
-        let mut lead = self.length_m + 0.5 * l;
-        while lead > 1e-12 * self.length_m && self.count < self.cap {
-            let len = if lead < 1.5 * l { lead } else { l };
-            let x = (lead - 0.5 * len).clamp(0.0, self.length_m);
+        for k in 0..=n {
+            let lead = self.length_m + 0.5 * l - k as f64 * l;
+            let x = (lead - 0.5 * l).clamp(0.0, self.length_m);
             let t = temp_at(x);
             let i = self.idx(self.count);
-            self.len[i] = len;
+            self.len[i] = l;
             self.t[i] = t;
             self.e[i] = props.enthalpy(t);
             self.rho[i] = rho;
@@ -232,13 +249,13 @@ impl HeatedLine {
             self.perc[i] = s;
             self.re[i] = 0.0;
             self.count += 1;
-            lead -= len;
         }
+        self.total = (0..self.count).map(|k| self.len[self.idx(k)]).sum();
     }
 
     /// Total material length held (m), from the entry to the leading edge of the oldest cell.
     pub fn total_length(&self) -> f64 {
-        (0..self.count).map(|k| self.len[self.idx(k)]).sum()
+        self.total
     }
 
     /// Stored enthalpy of the material inside `[0, L_h]` (J).
@@ -272,23 +289,18 @@ impl HeatedLine {
         }
     }
 
-    /// Temperature of the material at the end of the heated length (K).
+    /// Temperature of the material at the end of the heated length (K): the oldest cell (cells wholly past
+    /// `L_h` are dropped, so the oldest one straddles it, or is the nearest when the line is not full).
     pub fn exit_temperature(&self) -> f64 {
-        self.temperature_at(self.length_m * (1.0 - 1e-12))
+        if self.count == 0 {
+            return f64::NAN;
+        }
+        self.t[self.head]
     }
 
     /// Density and thickness of the material at the end of the heated length (what enters the gap next).
     pub fn exit_material(&self) -> (f64, f64) {
-        let mut pos = 0.0;
-        for k in (0..self.count).rev() {
-            let i = self.idx(k);
-            pos += self.len[i];
-            if self.length_m < pos {
-                return (self.rho[i], self.h[i]);
-            }
-        }
-        let i = self.idx(0);
-        (self.rho[i], self.h[i])
+        (self.rho[self.head], self.h[self.head])
     }
 
     /// Path A resistance `int r_e dx / (w h)` over the heated length (Ohm), caching each cell's `r_e`.
@@ -358,12 +370,11 @@ impl HeatedLine {
         let d = advance_m.max(0.0);
         if d > 0.0 {
             let lo = lh - d;
-            let mut x = 0.0;
             let (mut m_out, mut h_out, mut rho_m, mut th_m) = (0.0, 0.0, 0.0, 0.0);
-            for k in (0..self.count).rev() {
+            let mut b = self.total;
+            for k in 0..self.count {
                 let i = self.idx(k);
-                let (a, b) = (x, x + self.len[i]);
-                x = b;
+                let a = b - self.len[i];
                 let overlap = (b.min(lh) - a.max(lo)).max(0.0);
                 if overlap > 0.0 {
                     let m = self.rho_s * self.rho[i] * w * self.h[i] * overlap;
@@ -372,9 +383,10 @@ impl HeatedLine {
                     rho_m += m * self.rho[i];
                     th_m += m * self.h[i];
                 }
-                if a >= lh {
+                if a <= lo {
                     break;
                 }
+                b = a;
             }
             out.mass_out_kg = m_out;
             out.enthalpy_out_j = h_out;
@@ -400,13 +412,13 @@ impl HeatedLine {
                 let n = newest.expect("newest");
                 let e_new = (self.len[n] * self.e[n] + d * e_in) / (self.len[n] + d);
                 self.len[n] += d;
+                self.total += d;
                 self.e[n] = e_new;
                 self.t[n] = props.temperature(e_new, self.t[n]);
             } else {
                 if self.count == self.cap {
                     // Cannot happen with cells >= min_cell; drop the oldest to stay bounded.
-                    self.head = (self.head + 1) % self.cap;
-                    self.count -= 1;
+                    self.pop_oldest();
                 }
                 let i = self.idx(self.count);
                 self.len[i] = d;
@@ -417,19 +429,11 @@ impl HeatedLine {
                 self.perc[i] = s_in;
                 self.re[i] = 0.0;
                 self.count += 1;
+                self.total += d;
             }
             // Drop the cells that left [0, L_h] entirely (their trailing edge is past L_h).
-            let mut total = self.total_length();
-            while self.count > 1 {
-                let i = self.head;
-                let trailing = total - self.len[i];
-                if trailing >= lh {
-                    total = trailing;
-                    self.head = (self.head + 1) % self.cap;
-                    self.count -= 1;
-                } else {
-                    break;
-                }
+            while self.count > 1 && self.total - self.len[self.head] >= lh {
+                self.pop_oldest();
             }
         }
         out
