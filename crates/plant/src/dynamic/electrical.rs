@@ -78,6 +78,18 @@ impl Electrical {
         }
     }
 
+    /// The bulk law as a cubic `((c3 T + c2) T + c1) T + c0` (every law is one; frozen laws are constants).
+    pub fn bulk_cubic(&self) -> [f64; 4] {
+        if let Some(t) = self.frozen_t {
+            return [0.0, 0.0, 0.0, self.bulk(t)];
+        }
+        match self.law {
+            ResistivityLaw::Aisi304 => [1.575e-15, -3.236e-12, 2.724e-9, 1.364e-7],
+            ResistivityLaw::Copper => [0.0, 0.0, 0.00393 / 56e6, (1.0 - 0.00393 * 293.15) / 56e6],
+            ResistivityLaw::Constant => [0.0, 0.0, 0.0, self.constant],
+        }
+    }
+
     /// Bulk resistivity of the dense material (Ohm m).
     pub fn bulk(&self, t_k: f64) -> f64 {
         let t = self.frozen_t.unwrap_or(t_k);

@@ -117,6 +117,16 @@ impl ThermalProps {
         }
     }
 
+    /// One Newton step of `e(T) = e` from `t` (the hot loop's update: the enthalpy is the state, so the tiny
+    /// remainder is corrected at the next step and never accumulates).
+    #[inline]
+    pub fn temperature_step(&self, e: f64, t: f64) -> f64 {
+        match self.constant_cp {
+            Some(c) => ENTHALPY_REFERENCE_K + e / c,
+            None => t - (e304(t) - self.e_ref - e) / cp304(t),
+        }
+    }
+
     /// Surface heat loss (W/m^2) by convection and radiation at surface temperature `t`.
     pub fn surface_loss(&self, t: f64) -> f64 {
         let mut q = self.h_cv * (t - self.t_inf);
@@ -172,6 +182,12 @@ pub struct HeatedLine {
     h: Vec<f64>,
     perc: Vec<f64>,
     re: Vec<f64>,
+    /// `1/(w h)` (1/m^2).
+    inv_area: Vec<f64>,
+    /// Perimeter `2 (w + h)` (m).
+    perim: Vec<f64>,
+    /// `1/(rho_s rho w h)`: inverse mass per length (m/kg).
+    inv_mpl: Vec<f64>,
 }
 
 impl HeatedLine {
@@ -194,7 +210,38 @@ impl HeatedLine {
             h: vec![0.0; cap],
             perc: vec![0.0; cap],
             re: vec![0.0; cap],
+            inv_area: vec![0.0; cap],
+            perim: vec![0.0; cap],
+            inv_mpl: vec![0.0; cap],
         }
+    }
+
+    #[inline]
+    fn set_material(&mut self, i: usize, rho: f64, h: f64, s: f64) {
+        self.rho[i] = rho;
+        self.h[i] = h;
+        self.perc[i] = s;
+        self.inv_area[i] = 1.0 / (self.width * h);
+        self.perim[i] = 2.0 * (self.width + h);
+        self.inv_mpl[i] = 1.0 / (self.rho_s * rho * self.width * h);
+    }
+
+    /// The two contiguous index ranges of the ring, oldest first.
+    #[inline]
+    fn ranges(&self) -> [std::ops::Range<usize>; 2] {
+        let end = self.head + self.count;
+        if end <= self.cap {
+            [self.head..end, 0..0]
+        } else {
+            [self.head..self.cap, 0..end - self.cap]
+        }
+    }
+
+    /// Length of the oldest cell inside `[0, L_h]` (the only one that can stick out).
+    #[inline]
+    fn oldest_inside(&self) -> f64 {
+        let l = self.len[self.head];
+        (self.length_m - (self.total - l)).clamp(0.0, l)
     }
 
     /// Shortest cell length (m).
@@ -244,9 +291,7 @@ impl HeatedLine {
             self.len[i] = l;
             self.t[i] = t;
             self.e[i] = props.enthalpy(t);
-            self.rho[i] = rho;
-            self.h[i] = h;
-            self.perc[i] = s;
+            self.set_material(i, rho, h, s);
             self.re[i] = 0.0;
             self.count += 1;
         }
@@ -305,16 +350,29 @@ impl HeatedLine {
 
     /// Path A resistance `int r_e dx / (w h)` over the heated length (Ohm), caching each cell's `r_e`.
     pub fn resistance(&mut self, el: &crate::dynamic::electrical::Electrical) -> f64 {
-        let mut x = 0.0;
-        let mut r = 0.0;
-        for k in (0..self.count).rev() {
-            let i = self.idx(k);
-            let inside = (self.length_m - x).clamp(0.0, self.len[i]);
-            let re = el.compact(self.t[i], self.perc[i]);
-            self.re[i] = re;
-            r += re * inside / (self.width * self.h[i]);
-            x += self.len[i];
+        if self.count == 0 {
+            return 0.0;
         }
+        let [c3, c2, c1, c0] = el.bulk_cubic();
+        let mut r = 0.0;
+        for range in self.ranges() {
+            let (t, perc, re, len, ia) = (
+                &self.t[range.clone()],
+                &self.perc[range.clone()],
+                &mut self.re[range.clone()],
+                &self.len[range.clone()],
+                &self.inv_area[range.clone()],
+            );
+            for k in 0..t.len() {
+                let tk = t[k];
+                let rb = (((c3 * tk + c2) * tk + c1) * tk + c0).max(1e-12);
+                re[k] = rb / perc[k].max(1e-12);
+                r += re[k] * len[k] * ia[k];
+            }
+        }
+        // The oldest cell counts only with its part inside.
+        let i = self.head;
+        r -= self.re[i] * (self.len[i] - self.oldest_inside()) * self.inv_area[i];
         r
     }
 
@@ -341,29 +399,58 @@ impl HeatedLine {
         let i2 = current_a * current_a;
         let w = self.width;
         let lh = self.length_m;
-        // Heat and cool (explicit in T, exact in energy).
-        let mut x = 0.0;
-        for k in (0..self.count).rev() {
-            let i = self.idx(k);
-            let inside = (lh - x).clamp(0.0, self.len[i]);
-            x += self.len[i];
-            if inside <= 0.0 {
-                continue;
+        // Heat and cool (explicit in T, exact in energy). Per unit length a cell gains `I^2 r_e/(w h)` and
+        // loses `2 (w + h) q_s(T)`; the oldest cell only on its part inside L_h (its rate scaled by that
+        // fraction). Branch-free over the two contiguous ranges of the ring.
+        if self.count > 0 {
+            let i0 = self.head;
+            let frac0 = self.oldest_inside() / self.len[i0];
+            let t_old0 = self.t[i0];
+            let qj0 = i2 * self.re[i0] * self.inv_area[i0];
+            let ql0 = self.perim[i0] * props.surface_loss(t_old0);
+            let (mut heat, mut loss) = (0.0, 0.0);
+            let (mut t_max, mut t_min) = (f64::NEG_INFINITY, f64::INFINITY);
+            for range in self.ranges() {
+                let r = range.clone();
+                let (len, e, t, re, ia, pm, im) = (
+                    &self.len[r.clone()],
+                    &mut self.e[r.clone()],
+                    &mut self.t[r.clone()],
+                    &self.re[r.clone()],
+                    &self.inv_area[r.clone()],
+                    &self.perim[r.clone()],
+                    &self.inv_mpl[r],
+                );
+                for k in 0..len.len() {
+                    let qj = i2 * re[k] * ia[k];
+                    let ql = pm[k] * props.surface_loss(t[k]);
+                    heat += qj * len[k];
+                    loss += ql * len[k];
+                    e[k] += (qj - ql) * dt * im[k];
+                    let tn = props.temperature_step(e[k], t[k]);
+                    t[k] = tn;
+                    t_max = t_max.max(tn);
+                    t_min = t_min.min(tn);
+                }
             }
-            let h = self.h[i];
-            let q_joule = i2 * self.re[i] * inside / (w * h);
-            let q_loss = 2.0 * (w + h) * inside * props.surface_loss(self.t[i]);
-            let m_inside = self.rho_s * self.rho[i] * w * h * inside;
-            out.heating_j += q_joule * dt;
-            out.losses_j += q_loss * dt;
-            self.e[i] += (q_joule - q_loss) * dt / m_inside;
-            self.t[i] = props.temperature(self.e[i], self.t[i]);
-            if self.t[i] > out.t_max_k {
-                out.t_max_k = self.t[i];
-                out.t_max_x_m = x - 0.5 * self.len[i];
-            }
-            if self.t[i] < out.t_min_k {
-                out.t_min_k = self.t[i];
+            // The oldest cell is heated (uniformly, at the full rate per mass) only on its part inside L_h:
+            // the part outside has already left with the enthalpy it had, so only the inside part counts.
+            let l0 = self.len[i0];
+            heat -= qj0 * l0 * (1.0 - frac0);
+            loss -= ql0 * l0 * (1.0 - frac0);
+            out.heating_j = heat * dt;
+            out.losses_j = loss * dt;
+            out.t_max_k = t_max;
+            out.t_min_k = t_min;
+            // Where the maximum is (only needed for a melt report; cheap enough here).
+            let mut x = self.total;
+            for k in 0..self.count {
+                let i = self.idx(k);
+                if self.t[i] == t_max {
+                    out.t_max_x_m = (x - 0.5 * self.len[i]).clamp(0.0, lh);
+                    break;
+                }
+                x -= self.len[i];
             }
         }
         // Move: the material in [L_h - d, L_h] crosses into the gap.
@@ -424,9 +511,7 @@ impl HeatedLine {
                 self.len[i] = d;
                 self.e[i] = e_in;
                 self.t[i] = t_in;
-                self.rho[i] = rho_in;
-                self.h[i] = h_in;
-                self.perc[i] = s_in;
+                self.set_material(i, rho_in, h_in, s_in);
                 self.re[i] = 0.0;
                 self.count += 1;
                 self.total += d;
@@ -447,6 +532,7 @@ impl HeatedLine {
         }
         out.iter_mut().for_each(|o| *o = 0.0);
         let dx = self.length_m / n as f64;
+        let inv_dx = 1.0 / dx;
         let mut x = 0.0;
         for k in (0..self.count).rev() {
             let i = self.idx(k);
@@ -455,7 +541,7 @@ impl HeatedLine {
             if a >= self.length_m {
                 break;
             }
-            let mut j = ((a / dx) as usize).min(n - 1);
+            let mut j = ((a * inv_dx) as usize).min(n - 1);
             let mut lo = a;
             while lo < b && j < n {
                 let seg_end = ((j + 1) as f64 * dx).min(b);
@@ -464,7 +550,7 @@ impl HeatedLine {
                 j += 1;
             }
         }
-        out.iter_mut().for_each(|o| *o /= dx);
+        out.iter_mut().for_each(|o| *o *= inv_dx);
     }
 }
 
