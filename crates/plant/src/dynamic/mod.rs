@@ -783,7 +783,7 @@ impl DynamicLine {
     }
 
     /// Names of the state vector of [`Plant::state`]: actuator states, `omega_r`, `T_g`, `T_r`, the heated
-    /// line's temperatures on `thermal.linear_cells` equal segments (cell averages), the density at the
+    /// line's temperatures on `thermal.linear_cells` equal segments (at their centres), the density at the
     /// sensor. (The simulation holds the heated line at a finer resolution; see the module docs.)
     pub fn state_names(&self) -> Vec<String> {
         let mut v: Vec<String> = self.actuator.state_names().iter().map(|s| s.to_string()).collect();

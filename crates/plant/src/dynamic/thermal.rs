@@ -524,33 +524,31 @@ impl HeatedLine {
         out
     }
 
-    /// Cell-average temperatures on `out.len()` equal segments of `[0, L_h]` (length weighted), one pass.
+    /// Temperatures at the centres of `out.len()` equal segments of `[0, L_h]` (one pass over the cells).
     pub fn profile(&self, out: &mut [f64]) {
         let n = out.len();
-        if n == 0 {
+        if n == 0 || self.count == 0 {
+            out.iter_mut().for_each(|o| *o = f64::NAN);
             return;
         }
-        out.iter_mut().for_each(|o| *o = 0.0);
         let dx = self.length_m / n as f64;
-        let inv_dx = 1.0 / dx;
-        let mut x = 0.0;
+        let mut j = 0;
+        let mut x_j = 0.5 * dx;
+        let mut x_end = 0.0;
         for k in (0..self.count).rev() {
             let i = self.idx(k);
-            let (a, b) = (x, (x + self.len[i]).min(self.length_m));
-            x += self.len[i];
-            if a >= self.length_m {
-                break;
-            }
-            let mut j = ((a * inv_dx) as usize).min(n - 1);
-            let mut lo = a;
-            while lo < b && j < n {
-                let seg_end = ((j + 1) as f64 * dx).min(b);
-                out[j] += (seg_end - lo) * self.t[i];
-                lo = seg_end;
+            x_end += self.len[i];
+            while j < n && x_j < x_end {
+                out[j] = self.t[i];
                 j += 1;
+                x_j += dx;
+            }
+            if j == n {
+                return;
             }
         }
-        out.iter_mut().for_each(|o| *o *= inv_dx);
+        let last = self.t[self.head];
+        out[j..].iter_mut().for_each(|o| *o = last);
     }
 }
 
