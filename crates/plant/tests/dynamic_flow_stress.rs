@@ -15,14 +15,18 @@ fn hensel_spittel_c45_and_zener_hollomon_figures() {
     let sens = (hs.dense(1274.15, 0.1, 0.2) / hs.dense(1272.15, 0.1, 0.2)).ln() / 2.0 * 100.0;
     println!("d ln sigma / dT = {sens:.3} %/K");
     assert!((sens + 0.32).abs() < 0.05);
-    let mut zp = FlowParams::default();
-    zp.law = FlowLawKind::ZenerHollomon;
+    let zp = FlowParams {
+        law: FlowLawKind::ZenerHollomon,
+        ..FlowParams::default()
+    };
     let zh = FlowStress::new(&zp);
     let z = zh.dense(1373.15, 0.1, 0.2) / 1e6;
     println!("ZH medium C 1100 C 0.1/s: {z:.2} MPa");
     assert!((z - 67.0).abs() < 1.0, "{z}");
-    let mut tp = FlowParams::default();
-    tp.law = FlowLawKind::Thesis;
+    let tp = FlowParams {
+        law: FlowLawKind::Thesis,
+        ..FlowParams::default()
+    };
     let th = FlowStress::new(&tp);
     let eps: f64 = 0.1;
     assert!((th.pass_mean(300.0, 0.0, eps) - 500e6 * eps.powf(0.25) / 1.25).abs() < 1e-6);

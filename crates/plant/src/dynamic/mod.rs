@@ -1060,7 +1060,6 @@ impl DynamicLine {
     pub fn outputs(&self, y: &mut [f64]) {
         let c = &self.core;
         let gs = &c.gap;
-        let l = gs.contact_length_m;
         let vals = [
             c.f_now,
             if gs.contact && c.f_now > 0.0 {
@@ -1086,7 +1085,6 @@ impl DynamicLine {
             c.t_r,
             gs.exit_density,
         ];
-        let _ = l;
         for (o, v) in y.iter_mut().zip(vals) {
             *o = v;
         }

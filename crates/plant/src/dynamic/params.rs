@@ -421,9 +421,10 @@ pub struct NumericsParams {
     /// Longest fast-group step (actuator, load, gap): exact zoh of the actuator with the roll force held (s).
     /// The step used is the shorter of this and `0.1 / omega_c`, `omega_c = sqrt(k_strip / (N_t^2 M_L))` the
     /// load's frequency on the strip's tangent stiffness, so the held force stays accurate for stiff strips
-    /// (thesis, `N_t = 1`: about 0.14 ms). Default 5e-3.
+    /// (thesis, `N_t = 1`: well below 1 ms). Default 5e-3.
     pub fast_step_s: f64,
-    /// Interval of the full gap algebra (flow stress, densification, friction hill and its slope) (s). 0.05.
+    /// Interval of the full gap algebra (flow stress, densification, friction hill and its slope) (s). 0.1
+    /// (the fast group uses the tangent force law in between).
     pub gap_update_s: f64,
     /// Slow group step (heated line, gap and roll temperatures, density transport) (s). 0.1.
     pub thermal_step_s: f64,
@@ -435,7 +436,7 @@ impl Default for NumericsParams {
     fn default() -> Self {
         NumericsParams {
             fast_step_s: 5e-3,
-            gap_update_s: 0.05,
+            gap_update_s: 0.1,
             thermal_step_s: 0.1,
             friction_hill_panels: 8,
         }
