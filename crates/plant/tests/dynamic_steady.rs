@@ -39,4 +39,11 @@ fn nominal_point_and_the_simulation_stays_there() {
     assert!((y[2] - ss.t_gap_k).abs() < 1.0);
     assert!((y[3] - ss.density_exit).abs() < 1e-4);
     println!("warnings: {:#?}", run.warnings);
+    // The 304 resistivity fit ends at 1029 K; the nominal line runs hotter and says so.
+    let w = run
+        .warnings
+        .iter()
+        .find(|w| w.law == "resistivity fit")
+        .expect("resistivity warning");
+    assert!(w.extreme_value > 1029.0 && w.max == 1029.0);
 }
