@@ -34,6 +34,9 @@ pub enum PlantKind {
     Identified(&'static Identified),
     /// The thesis' first-principles line (actuator + gap + static rolling), default parameters (table 3.2).
     Line,
+    /// The dynamic line ([`crate::dynamic`]): three inputs (voltage, roll speed, heating), fifteen outputs,
+    /// default parameters; its linear model is MIMO ([`crate::dynamic::linearize_dynamic`]).
+    DynamicLine,
 }
 
 /// One built-in plant.
@@ -79,7 +82,7 @@ const PRESSURE_PA: SignalSpec = SignalSpec {
     unit: "Pa",
 };
 
-static ENTRIES: [PlantEntry; 5] = [
+static ENTRIES: [PlantEntry; 6] = [
     PlantEntry {
         name: "tf21_sys",
         description: "identified model tf21_sys (table 5.1: 2 poles, 1 zero)",
@@ -123,6 +126,21 @@ static ENTRIES: [PlantEntry; 5] = [
         time_scale_s: 1000.0,
         kind: PlantKind::Identified(&catalog::CATALOG[3]),
     },
+    PlantEntry {
+        name: "dynamic_line",
+        description: "the dynamic CEFAS line: actuator with two-way force coupling, roll drive, joule heating, \
+                      thermal line, densification (docs/model.md, the dynamic line)",
+        input: SignalSpec {
+            name: "actuator voltage, roll speed, heating power",
+            unit: "V, rpm, W",
+        },
+        output: SignalSpec {
+            name: "roll force, mean pressure, gap temperature, exit density, auxiliaries",
+            unit: "N, Pa, K, -, ...",
+        },
+        time_scale_s: 600.0,
+        kind: PlantKind::DynamicLine,
+    },
 ];
 
 /// Every built-in plant.
@@ -149,6 +167,9 @@ impl PlantEntry {
         Ok(match self.kind {
             PlantKind::Identified(m) => Box::new(SsPlant::new(convert::tf2ss(&m.tf_pa()?)?)),
             PlantKind::Line => Box::new(Line::new(&PlantParams::default())?),
+            PlantKind::DynamicLine => Box::new(crate::dynamic::DynamicLine::new(
+                crate::dynamic::DynamicLineParams::default(),
+            )?),
         })
     }
 
@@ -175,6 +196,11 @@ impl PlantEntry {
                     note,
                 })
             }
+            PlantKind::DynamicLine => Err(PlantError::param(
+                "plant",
+                self.name,
+                "a MIMO plant: its linear model is cefas_plant::dynamic::linearize_dynamic (an Ss with named channels)",
+            )),
         }
     }
 }
