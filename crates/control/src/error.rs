@@ -74,6 +74,34 @@ pub enum ControlError {
         /// What is wrong (line number included where known).
         reason: String,
     },
+    /// A discrete model's sample time differs from the one asked of the controller (MPC).
+    #[error("the model's sample time {model} s differs from the controller's {requested} s")]
+    SampleTimeMismatch {
+        /// The model's sample time.
+        model: f64,
+        /// The requested controller sample time.
+        requested: f64,
+    },
+    /// The disturbance-augmented model of an MPC is not detectable (Pannocchia & Rawlings 2003, lemma 1): the
+    /// disturbances cannot all be estimated, so offset-free tracking is not possible with this model.
+    #[error(
+        "the disturbance model is not detectable: rank [[I - A, -Bd], [C, Cd]] = {rank} < nx + nd = {required} \
+         (an output disturbance model on an integrating plant, or more disturbances than outputs?)"
+    )]
+    DisturbanceNotDetectable {
+        /// The rank found.
+        rank: usize,
+        /// The rank needed, `nx + nd`.
+        required: usize,
+    },
+    /// An optimization solver could not be set up.
+    #[error("{solver}: {reason}")]
+    Solver {
+        /// The solver.
+        solver: String,
+        /// Its message.
+        reason: String,
+    },
     /// An error of the LTI core.
     #[error(transparent)]
     Lti(#[from] LtiError),

@@ -9,6 +9,7 @@ pub mod kalman;
 pub mod lqg;
 pub mod lqr;
 pub mod metrics;
+pub mod mpc;
 pub mod pid;
 pub mod pidtune;
 pub mod reference;
@@ -16,6 +17,7 @@ pub mod sim;
 
 pub use controller::Controller;
 pub use error::{ControlError, Result};
+pub use mpc::{Mpc, MpcDesign, MpcDisturbanceModel, MpcParams, MpcSolveInfo, MpcStatus};
 pub use pid::{AntiWindup, DiscretePid, DiscretePidParams, Discretization, PidGains};
 pub use pidtune::{pidtune, PidType, TuneOptions, TuneResult};
 pub use reference::Reference;
