@@ -67,7 +67,6 @@ impl ClarabelQp {
             .verbose(false)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
-            .chordal_decomposition_enable(false)
             .max_iter(max_iter)
             .tol_gap_abs(tol)
             .tol_gap_rel(tol)
