@@ -1,15 +1,16 @@
 """Peer timing for the MPC benchmark (docs/benchmarks.md, "MPC"): the QP sequence of one closed-loop run of
 crates/control/benches/mpc.rs, solved again by the Python packages of Clarabel (the solver cefas uses, here its
-Rust core behind the Python binding) and of OSQP (C, ADMM, warm-started from the previous sample).
+Rust core behind the Python binding) and of OSQP (C, ADMM, warm-started from the previous sample, eps 1e-6 with
+polishing: at 1e-9 it needs thousands of iterations on this problem).
 
 The Rust bench writes the sequence (constant P and A, the cones, and each sample's q, b, first move and times):
 
-    CEFAS_MPC_QP_SEQUENCE=/tmp/mpc_qp_sequence.json cargo bench -p cefas-control --bench mpc -- \
+    CEFAS_MPC_QP_SEQUENCE=/tmp/mpc_qp cargo bench -p cefas-control --bench mpc -- \
         --warm-up-time 1 --measurement-time 3
 
-then:
+(writing /tmp/mpc_qp.nc5.json and /tmp/mpc_qp.nc20.json), then:
 
-    tools/.venv/bin/python tools/peers/mpc_bench.py /tmp/mpc_qp_sequence.json [--repeat 3] [--json]
+    tools/.venv/bin/python tools/peers/mpc_bench.py /tmp/mpc_qp.nc5.json [--repeat 3] [--json]
 
 Each solver is set up once (P, A fixed); each sample updates q and b and solves; the time is the wall time of
 the update and the solve (time.perf_counter), so the Python side is charged for the solve only, while the Rust
@@ -73,7 +74,7 @@ def run_osqp(doc, p, a, samples, nu):
     lo = np.full(m, -np.inf)
     lo[:neq] = b0[:neq]
     solver = osqp.OSQP()
-    solver.setup(P=p, q=np.array(samples[0]["q"]), A=a, l=lo, u=b0, verbose=False, eps_abs=1e-9, eps_rel=1e-9,
+    solver.setup(P=p, q=np.array(samples[0]["q"]), A=a, l=lo, u=b0, verbose=False, eps_abs=1e-6, eps_rel=1e-6,
                  polishing=True, max_iter=20000, warm_starting=True)
     times, errs, iters = [], [], []
     for s in samples:

@@ -1,12 +1,13 @@
-//! MPC runtime speed on a 3-input, 3-output, 7-state model with a 20-step prediction horizon (docs/benchmarks.md,
-//! "MPC").
+//! MPC runtime speed on a 3-input, 3-output, 7-state model with a 20-step prediction horizon and a control
+//! horizon of 5 (and of 20, every move free) (docs/benchmarks.md, "MPC").
 //!
 //! 1. A closed-loop run (three repetitions of 300 samples, reference steps that drive the input, input-rate and
 //!    soft output limits active): the worst and mean wall time of `Mpc::update` per sample (estimator, target,
 //!    QP vectors and the Clarabel solve), printed with the iteration counts.
 //! 2. Criterion: one closed-loop sample (plant step + `update`) at a time, cycling through the same run.
 //!
-//! With `CEFAS_MPC_QP_SEQUENCE=path.json` the QP of every sample of one run is written there (constant `P`, `A`,
+//! With `CEFAS_MPC_QP_SEQUENCE=prefix` the QP of every sample of one run is written to `prefix.nc5.json` and
+//! `prefix.nc20.json` (constant `P`, `A`,
 //! the cones, and each sample's `q`, `b`, the first move and the solve time), which `tools/peers/mpc_bench.py`
 //! solves again with the Python packages of Clarabel and OSQP.
 //!
@@ -50,11 +51,11 @@ fn plant_3x3() -> Ss {
     Ss::from_rows(&a, &b, &c, &vec![vec![0.0; 3]; 3]).expect("valid model")
 }
 
-fn params() -> MpcParams {
+fn params(nc: usize) -> MpcParams {
     MpcParams {
         ts: Some(TS),
         prediction_horizon: 20,
-        control_horizon: 20,
+        control_horizon: nc,
         output_weight: vec![1.0, 1.0, 1.0],
         input_weight: vec![0.01; 3],
         input_rate_weight: vec![0.1; 3],
@@ -84,9 +85,9 @@ struct Loop {
 }
 
 impl Loop {
-    fn new() -> Loop {
+    fn new(nc: usize) -> Loop {
         Loop {
-            mpc: Mpc::new(&plant_3x3(), &params()).expect("valid MPC"),
+            mpc: Mpc::new(&plant_3x3(), &params(nc)).expect("valid MPC"),
             plant: SsPlant::new(plant_3x3()),
             k: 0,
             y: [0.0; 3],
@@ -118,11 +119,11 @@ fn csc_json(m: &cefas_control::mpc::MpcCsc) -> serde_json::Value {
     serde_json::json!({"nrows": m.nrows, "ncols": m.ncols, "colptr": m.colptr, "rowval": m.rowval, "nzval": m.nzval})
 }
 
-fn closed_loop_report() {
-    let mut lp = Loop::new();
+fn closed_loop_report(nc: usize) {
+    let mut lp = Loop::new(nc);
     let qp = lp.mpc.design().qp().clone();
     println!(
-        "mpc closed loop: 3x3 model, 7 states + 3 disturbances, Np = 20, Nc = 20: QP {} variables, {} equalities, \
+        "mpc closed loop: 3x3 model, 7 states + 3 disturbances, Np = 20, Nc = {nc}: QP {} variables, {} equalities, \
          {} inequalities, nnz(P) = {}, nnz(A) = {}",
         qp.n_variables,
         qp.n_equalities,
@@ -130,7 +131,7 @@ fn closed_loop_report() {
         qp.p.nnz(),
         qp.a.nnz()
     );
-    let dump = std::env::var("CEFAS_MPC_QP_SEQUENCE").ok();
+    let dump = std::env::var("CEFAS_MPC_QP_SEQUENCE").ok().map(|p| format!("{p}.nc{nc}.json"));
     let mut seq = vec![];
     let mut times = vec![];
     let (mut iters, mut iters_max, mut relaxed, mut not_solved) = (0u64, 0u32, 0usize, 0usize);
@@ -162,7 +163,7 @@ fn closed_loop_report() {
     sorted.sort_by(|a, b| a.partial_cmp(b).expect("finite times"));
     let p99 = sorted[(0.99 * n) as usize];
     println!(
-        "mpc closed loop: {} samples: update mean {:.1} us, p99 {:.1} us, worst {:.1} us (QP solve worst {:.1} us); \
+        "mpc closed loop, Nc = {nc}: {} samples: update mean {:.1} us, p99 {:.1} us, worst {:.1} us (QP solve worst {:.1} us); \
          iterations mean {:.1}, max {iters_max}; {relaxed} samples with a relaxed output limit, {not_solved} not solved",
         times.len(),
         1e6 * mean,
@@ -186,14 +187,17 @@ fn closed_loop_report() {
 }
 
 fn bench(c: &mut Criterion) {
-    let mut lp = Loop::new();
-    c.bench_function("mpc/closed_loop_sample_3x3_np20", |b| b.iter(|| black_box(lp.sample())));
+    for nc in [5, 20] {
+        let mut lp = Loop::new(nc);
+        c.bench_function(&format!("mpc/closed_loop_sample_3x3_np20_nc{nc}"), |b| b.iter(|| black_box(lp.sample())));
+    }
 }
 
 criterion_group!(benches, bench);
 
 fn main() {
-    closed_loop_report();
+    closed_loop_report(5);
+    closed_loop_report(20);
     benches();
     Criterion::default().configure_from_args().final_summary();
 }

@@ -206,7 +206,6 @@ pub struct MpcDesign {
     kalman: KalmanDesign,
     // dense copies for the runtime
     pub(crate) a_d: Dense,
-    pub(crate) b_d: Dense,
     pub(crate) bd_d: Dense,
     pub(crate) cd_d: Dense,
     pub(crate) ctq: Dense,
@@ -218,8 +217,6 @@ pub struct MpcDesign {
     target_exact: bool,
     pub(crate) qp: MpcQp,
     brows: Vec<BRow>,
-    /// slack index of each output (`usize::MAX`: none).
-    pub(crate) slack_of: Vec<usize>,
     pub(crate) ns: usize,
 }
 
@@ -362,7 +359,6 @@ impl MpcDesign {
         let (qp, brows) = build_qp(&a, &b, &c, &ex, params, nx, nu, ny, np, nc, ns, &slack_of);
         Ok(MpcDesign {
             a_d: Dense::from_mat(&a),
-            b_d: Dense::from_mat(&b),
             bd_d: Dense::from_mat(&bd),
             cd_d: Dense::from_mat(&cd),
             ctq: Dense::from_mat(&ctq),
@@ -387,7 +383,6 @@ impl MpcDesign {
             target_exact,
             qp,
             brows,
-            slack_of,
             ns,
         })
     }

@@ -90,7 +90,8 @@ pub struct MpcParams {
     pub u_initial: Vec<f64>,
     /// Iteration limit of the QP solver (default 50).
     pub max_iter: u32,
-    /// Tolerance of the QP solver: duality gap (absolute and relative) and feasibility (default 1e-9).
+    /// Tolerance of the QP solver: duality gap (absolute and relative) and feasibility (default 1e-8,
+    /// Clarabel's own).
     pub tolerance: f64,
 }
 
@@ -117,7 +118,7 @@ impl Default for MpcParams {
             estimator_measurement_variance: 1.0,
             u_initial: vec![],
             max_iter: 50,
-            tolerance: 1e-9,
+            tolerance: 1e-8,
         }
     }
 }

@@ -50,12 +50,13 @@ fn solver_error(reason: impl std::fmt::Display) -> ControlError {
 }
 
 impl ClarabelQp {
-    /// Sets up the solver for `qp` with zero `q`, `b` given, tolerance `tol` on the duality gap (absolute and
-    /// relative) and feasibility, at most `max_iter` iterations.
-    pub fn new(qp: &MpcQp, b: &[f64], max_iter: u32, tol: f64) -> Result<Self> {
+    /// Sets up the solver for `qp` with the vectors `q`, `b` of a representative sample, tolerance `tol` on the
+    /// duality gap (absolute and relative) and feasibility, at most `max_iter` iterations. Clarabel scales the
+    /// cost once, here, by the norms of `P` and `q`, so `q` must carry the slack penalty and the weights' scale
+    /// (with `q = 0` the later solves ran 50 % more iterations and often ended at reduced accuracy).
+    pub fn new(qp: &MpcQp, q: &[f64], b: &[f64], max_iter: u32, tol: f64) -> Result<Self> {
         let p = csc(&qp.p);
         let a = csc(&qp.a);
-        let q = vec![0.0; qp.n_variables];
         let mut cones: Vec<SupportedConeT<f64>> = vec![];
         if qp.n_equalities > 0 {
             cones.push(ZeroConeT(qp.n_equalities));
@@ -75,7 +76,7 @@ impl ClarabelQp {
             .max_threads(1)
             .build()
             .map_err(solver_error)?;
-        let solver = DefaultSolver::new(&p, &q, &a, b, &cones, settings).map_err(solver_error)?;
+        let solver = DefaultSolver::new(&p, q, &a, b, &cones, settings).map_err(solver_error)?;
         if !solver.is_data_update_allowed() {
             return Err(solver_error("data updates are not allowed for this problem"));
         }

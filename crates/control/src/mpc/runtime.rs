@@ -118,7 +118,7 @@ impl Mpc {
         let zt = vec![0.0; nx + nu];
         design.fill_vectors(&vec![0.0; nx], &vec![0.0; nd], &u0, &vec![0.0; ny], &zt[nx..], &mut q, &mut b, &mut w);
         let p = design.params();
-        let qp = ClarabelQp::new(qpd, &b, p.max_iter, p.tolerance)?;
+        let qp = ClarabelQp::new(qpd, &q, &b, p.max_iter, p.tolerance)?;
         let lim = design
             .ex
             .y_min
