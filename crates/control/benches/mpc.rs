@@ -131,7 +131,9 @@ fn closed_loop_report(nc: usize) {
         qp.p.nnz(),
         qp.a.nnz()
     );
-    let dump = std::env::var("CEFAS_MPC_QP_SEQUENCE").ok().map(|p| format!("{p}.nc{nc}.json"));
+    let dump = std::env::var("CEFAS_MPC_QP_SEQUENCE")
+        .ok()
+        .map(|p| format!("{p}.nc{nc}.json"));
     let mut seq = vec![];
     let mut times = vec![];
     let (mut iters, mut iters_max, mut relaxed, mut not_solved) = (0u64, 0u32, 0usize, 0usize);
@@ -189,7 +191,9 @@ fn closed_loop_report(nc: usize) {
 fn bench(c: &mut Criterion) {
     for nc in [5, 20] {
         let mut lp = Loop::new(nc);
-        c.bench_function(&format!("mpc/closed_loop_sample_3x3_np20_nc{nc}"), |b| b.iter(|| black_box(lp.sample())));
+        c.bench_function(&format!("mpc/closed_loop_sample_3x3_np20_nc{nc}"), |b| {
+            b.iter(|| black_box(lp.sample()))
+        });
     }
 }
 

@@ -16,11 +16,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let a = vec![
-        vec![-0.2, 0.05, 0.0],
-        vec![0.0, -0.5, 0.0],
-        vec![0.08, 0.0, -0.1],
-    ];
+    let a = vec![vec![-0.2, 0.05, 0.0], vec![0.0, -0.5, 0.0], vec![0.08, 0.0, -0.1]];
     let b = vec![vec![0.3, -0.05], vec![0.0, 0.4], vec![0.0, -0.06]];
     let c = vec![vec![1.0, 0.0, 0.0], vec![0.0, 0.3, 1.0]];
     let d = vec![vec![0.0, 0.0], vec![0.0, 0.0]];
@@ -50,7 +46,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let refs = [Reference::step(5.0, 1.0), Reference::step(10.0, 0.5)];
     let mut opts = SimOptions::new(160.0);
     opts.input_disturbance = vec![Reference::step(40.0, -0.4), Reference::Constant { value: 0.0 }];
-    let res = simulate(&mut sim_plant, &mut mpc, &refs, &opts, &mut ChaCha8Rng::seed_from_u64(7))?;
+    let res = simulate(
+        &mut sim_plant,
+        &mut mpc,
+        &refs,
+        &opts,
+        &mut ChaCha8Rng::seed_from_u64(7),
+    )?;
     println!("   t     r1      y1      r2      y2      u1      u2");
     for k in (0..res.t.len()).step_by(10) {
         println!(

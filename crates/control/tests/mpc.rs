@@ -72,13 +72,24 @@ fn first_move_matches_independent_qp() {
         let nu = sys.n_inputs();
         let mut u = vec![0.0; nu];
         let info = *mpc
-            .solve_move(&vecf(&case["x"]), &vecf(&case["d"]), &vecf(&case["u_prev"]), &vecf(&case["r"]), &mut u)
+            .solve_move(
+                &vecf(&case["x"]),
+                &vecf(&case["d"]),
+                &vecf(&case["u_prev"]),
+                &vecf(&case["r"]),
+                &mut u,
+            )
             .unwrap();
         assert_eq!(info.status, MpcStatus::Solved, "{name}");
         let u_ref = vecf(&exp["u0"]);
         let du = u.iter().zip(&u_ref).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let us_ref = vecf(&exp["us"]);
-        let dus = mpc.input_target().iter().zip(&us_ref).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let dus = mpc
+            .input_target()
+            .iter()
+            .zip(&us_ref)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         let j_ref = exp["objective"].as_f64().unwrap();
         let dj = (info.objective - j_ref).abs() / j_ref.abs().max(1.0);
         let ds = (info.slack_max - exp["slack_max"].as_f64().unwrap()).abs();
@@ -128,9 +139,19 @@ fn offset_free_under_model_mismatch() {
     let mut plant = SsPlant::new(truth);
     let r = [1.0, -0.5];
     let refs = [Reference::step(0.4, r[0]), Reference::step(1.0, r[1])];
-    let res = simulate(&mut plant, &mut mpc, &refs, &SimOptions::new(60.0), &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    let res = simulate(
+        &mut plant,
+        &mut mpc,
+        &refs,
+        &SimOptions::new(60.0),
+        &mut ChaCha8Rng::seed_from_u64(1),
+    )
+    .unwrap();
     let e = final_rel_error(&res.y, &r);
-    println!("model mismatch: final relative error {e:.2e}, y = {:?}", [res.y[0].last(), res.y[1].last()]);
+    println!(
+        "model mismatch: final relative error {e:.2e}, y = {:?}",
+        [res.y[0].last(), res.y[1].last()]
+    );
     assert!(e < 1e-3, "offset {e}");
     assert!(mpc.last_solve().status.is_solved());
 }
@@ -154,9 +175,19 @@ fn offset_free_under_unmeasured_input_disturbance() {
     let mut plant = SsPlant::new(truth);
     let mut opts = SimOptions::new(80.0);
     opts.input_disturbance = vec![Reference::step(30.0, -0.8)];
-    let res = simulate(&mut plant, &mut mpc, &[Reference::step(0.0, 1.5)], &opts, &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
+    let res = simulate(
+        &mut plant,
+        &mut mpc,
+        &[Reference::step(0.0, 1.5)],
+        &opts,
+        &mut ChaCha8Rng::seed_from_u64(2),
+    )
+    .unwrap();
     let e = final_rel_error(&res.y, &[1.5]);
-    println!("input disturbance: final relative error {e:.2e}, d_hat = {:?}", mpc.disturbance_estimate());
+    println!(
+        "input disturbance: final relative error {e:.2e}, d_hat = {:?}",
+        mpc.disturbance_estimate()
+    );
     assert!(e < 1e-3, "offset {e}");
     assert!((mpc.disturbance_estimate()[0] + 0.8).abs() < 1e-3);
     // the output disturbance model rejects the same load without offset too
@@ -167,7 +198,14 @@ fn offset_free_under_unmeasured_input_disturbance() {
     let truth = first_order(2.0, 3.0);
     let mut mpc = Mpc::new(&truth, &params).unwrap();
     let mut plant = SsPlant::new(truth);
-    let res = simulate(&mut plant, &mut mpc, &[Reference::step(0.0, 1.5)], &opts, &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
+    let res = simulate(
+        &mut plant,
+        &mut mpc,
+        &[Reference::step(0.0, 1.5)],
+        &opts,
+        &mut ChaCha8Rng::seed_from_u64(2),
+    )
+    .unwrap();
     let e = final_rel_error(&res.y, &[1.5]);
     println!("input disturbance, output disturbance model: final relative error {e:.2e}");
     assert!(e < 1e-3, "offset {e}");
@@ -207,9 +245,17 @@ fn hard_limits_hold_in_closed_loop() {
     for j in 0..2 {
         let u = &res.u_cmd[j];
         for k in 0..u.len() {
-            assert!(u[k] >= u_min[j] && u[k] <= u_max[j], "u[{j}][{k}] = {} outside limits", u[k]);
+            assert!(
+                u[k] >= u_min[j] && u[k] <= u_max[j],
+                "u[{j}][{k}] = {} outside limits",
+                u[k]
+            );
             let prev = if k == 0 { 0.0 } else { u[k - 1] };
-            assert!((u[k] - prev).abs() <= du[j] + 1e-12, "rate of u[{j}] at {k}: {}", u[k] - prev);
+            assert!(
+                (u[k] - prev).abs() <= du[j] + 1e-12,
+                "rate of u[{j}] at {k}: {}",
+                u[k] - prev
+            );
             if u[k] == u_min[j] || u[k] == u_max[j] {
                 at_limit += 1;
             }
@@ -218,15 +264,27 @@ fn hard_limits_hold_in_closed_loop() {
             }
         }
     }
-    println!("{at_limit} samples at an input limit, {at_rate} at a rate limit, over {} samples", res.t.len());
-    assert!(at_limit > 10 && at_rate > 10, "the limits should be active: {at_limit}, {at_rate}");
+    println!(
+        "{at_limit} samples at an input limit, {at_rate} at a rate limit, over {} samples",
+        res.t.len()
+    );
+    assert!(
+        at_limit > 10 && at_rate > 10,
+        "the limits should be active: {at_limit}, {at_rate}"
+    );
     // deterministic: the same run again gives the same trajectory bit for bit
     let res2 = simulate(&mut plant, &mut mpc, &refs, &opts, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
     assert_eq!(res.u_cmd, res2.u_cmd);
 }
 
 /// Runs the loop by hand (to read the solve information at every sample); returns the outputs and the infos.
-fn run_by_hand(mpc: &mut Mpc, plant: &mut SsPlant, r: f64, load: f64, n: usize) -> (Vec<f64>, Vec<cefas_control::MpcSolveInfo>, Vec<f64>) {
+fn run_by_hand(
+    mpc: &mut Mpc,
+    plant: &mut SsPlant,
+    r: f64,
+    load: f64,
+    n: usize,
+) -> (Vec<f64>, Vec<cefas_control::MpcSolveInfo>, Vec<f64>) {
     let ts = mpc.sample_time();
     let (mut ys, mut infos, mut us) = (vec![], vec![], vec![]);
     let mut y = [0.0];
@@ -260,9 +318,14 @@ fn soft_output_limit_holds_when_feasible() {
     let (ys, infos, _) = run_by_hand(&mut mpc, &mut plant, 1.0, 0.0, 100);
     let ymax = ys.iter().cloned().fold(f64::MIN, f64::max);
     let smax = infos.iter().map(|i| i.slack_max).fold(0.0, f64::max);
-    println!("feasible soft limit: max y = {ymax:.9}, max slack = {smax:.2e}, final y = {:.9}", ys.last().unwrap());
+    println!(
+        "feasible soft limit: max y = {ymax:.9}, max slack = {smax:.2e}, final y = {:.9}",
+        ys.last().unwrap()
+    );
     assert!(ymax <= 0.8 + 1e-6, "y exceeded the feasible soft limit: {ymax}");
-    assert!(infos.iter().all(|i| i.status == MpcStatus::Solved && !i.output_limits_relaxed));
+    assert!(infos
+        .iter()
+        .all(|i| i.status == MpcStatus::Solved && !i.output_limits_relaxed));
     assert!((ys.last().unwrap() - 0.8).abs() < 1e-4);
 }
 
@@ -299,7 +362,10 @@ fn infeasible_output_limit_is_relaxed_and_reported() {
     assert!(us.iter().all(|u| (-1.0..=1.0).contains(u)));
     assert!(infos.iter().all(|i| i.status.is_solved()));
     let almost = infos.iter().filter(|i| i.status == MpcStatus::AlmostSolved).count();
-    println!("infeasible soft limit: {almost} of {} samples solved to Clarabel's reduced accuracy", infos.len());
+    println!(
+        "infeasible soft limit: {almost} of {} samples solved to Clarabel's reduced accuracy",
+        infos.len()
+    );
 }
 
 #[test]
@@ -324,7 +390,10 @@ fn bad_measurements_hold_the_input() {
     assert!(u.iter().all(|v| v.is_finite()));
     // the by-estimate entry point reports errors instead
     let e = mpc.solve_move(&[0.0, 1.0], &[0.0], &[0.0], &[1.0], &mut u).unwrap_err();
-    assert!(matches!(e, ControlError::DimensionMismatch { ref what, .. } if what == "x"), "{e}");
+    assert!(
+        matches!(e, ControlError::DimensionMismatch { ref what, .. } if what == "x"),
+        "{e}"
+    );
 }
 
 fn field_of(e: ControlError) -> String {
@@ -343,28 +412,147 @@ fn invalid_parameters_name_the_field() {
         ..MpcParams::default()
     };
     let cases: Vec<(MpcParams, &str)> = vec![
-        (MpcParams { prediction_horizon: 0, ..base.clone() }, "prediction_horizon"),
-        (MpcParams { control_horizon: 11, ..base.clone() }, "control_horizon"),
-        (MpcParams { ts: Some(-1.0), ..base.clone() }, "ts"),
-        (MpcParams { ts: None, ..base.clone() }, "ts"),
-        (MpcParams { output_weight: vec![1.0, -1.0], ..base.clone() }, "output_weight[1]"),
-        (MpcParams { input_rate_weight: vec![f64::NAN, 1.0], ..base.clone() }, "input_rate_weight[0]"),
-        (MpcParams { u_min: vec![1.0, 0.0], u_max: vec![0.0, 1.0], ..base.clone() }, "u_min[0]"),
-        (MpcParams { u_max: vec![1.0], ..base.clone() }, "u_max"),
-        (MpcParams { du_min: vec![0.1, -0.1], ..base.clone() }, "du_min[0]"),
-        (MpcParams { du_max: vec![0.1, -0.1], ..base.clone() }, "du_max[1]"),
-        (MpcParams { y_min: vec![f64::INFINITY, 0.0], ..base.clone() }, "y_min[0]"),
-        (MpcParams { y_max: vec![1.0, 1.0], slack_l1_weight: 0.0, ..base.clone() }, "slack_l1_weight"),
-        (MpcParams { slack_l2_weight: -1.0, ..base.clone() }, "slack_l2_weight"),
-        (MpcParams { estimator_measurement_variance: 0.0, ..base.clone() }, "estimator_measurement_variance"),
-        (MpcParams { estimator_disturbance_variance: f64::NAN, ..base.clone() }, "estimator_disturbance_variance"),
-        (MpcParams { estimator_state_variance: -1.0, ..base.clone() }, "estimator_state_variance"),
-        (MpcParams { u_initial: vec![f64::INFINITY, 0.0], ..base.clone() }, "u_initial[0]"),
-        (MpcParams { max_iter: 0, ..base.clone() }, "max_iter"),
-        (MpcParams { tolerance: 0.0, ..base.clone() }, "tolerance"),
         (
             MpcParams {
-                disturbance_model: MpcDisturbanceModel::Custom { bd: vec![vec![0.0]; 3], cd: vec![vec![1.0]; 2] },
+                prediction_horizon: 0,
+                ..base.clone()
+            },
+            "prediction_horizon",
+        ),
+        (
+            MpcParams {
+                control_horizon: 11,
+                ..base.clone()
+            },
+            "control_horizon",
+        ),
+        (
+            MpcParams {
+                ts: Some(-1.0),
+                ..base.clone()
+            },
+            "ts",
+        ),
+        (
+            MpcParams {
+                ts: None,
+                ..base.clone()
+            },
+            "ts",
+        ),
+        (
+            MpcParams {
+                output_weight: vec![1.0, -1.0],
+                ..base.clone()
+            },
+            "output_weight[1]",
+        ),
+        (
+            MpcParams {
+                input_rate_weight: vec![f64::NAN, 1.0],
+                ..base.clone()
+            },
+            "input_rate_weight[0]",
+        ),
+        (
+            MpcParams {
+                u_min: vec![1.0, 0.0],
+                u_max: vec![0.0, 1.0],
+                ..base.clone()
+            },
+            "u_min[0]",
+        ),
+        (
+            MpcParams {
+                u_max: vec![1.0],
+                ..base.clone()
+            },
+            "u_max",
+        ),
+        (
+            MpcParams {
+                du_min: vec![0.1, -0.1],
+                ..base.clone()
+            },
+            "du_min[0]",
+        ),
+        (
+            MpcParams {
+                du_max: vec![0.1, -0.1],
+                ..base.clone()
+            },
+            "du_max[1]",
+        ),
+        (
+            MpcParams {
+                y_min: vec![f64::INFINITY, 0.0],
+                ..base.clone()
+            },
+            "y_min[0]",
+        ),
+        (
+            MpcParams {
+                y_max: vec![1.0, 1.0],
+                slack_l1_weight: 0.0,
+                ..base.clone()
+            },
+            "slack_l1_weight",
+        ),
+        (
+            MpcParams {
+                slack_l2_weight: -1.0,
+                ..base.clone()
+            },
+            "slack_l2_weight",
+        ),
+        (
+            MpcParams {
+                estimator_measurement_variance: 0.0,
+                ..base.clone()
+            },
+            "estimator_measurement_variance",
+        ),
+        (
+            MpcParams {
+                estimator_disturbance_variance: f64::NAN,
+                ..base.clone()
+            },
+            "estimator_disturbance_variance",
+        ),
+        (
+            MpcParams {
+                estimator_state_variance: -1.0,
+                ..base.clone()
+            },
+            "estimator_state_variance",
+        ),
+        (
+            MpcParams {
+                u_initial: vec![f64::INFINITY, 0.0],
+                ..base.clone()
+            },
+            "u_initial[0]",
+        ),
+        (
+            MpcParams {
+                max_iter: 0,
+                ..base.clone()
+            },
+            "max_iter",
+        ),
+        (
+            MpcParams {
+                tolerance: 0.0,
+                ..base.clone()
+            },
+            "tolerance",
+        ),
+        (
+            MpcParams {
+                disturbance_model: MpcDisturbanceModel::Custom {
+                    bd: vec![vec![0.0]; 3],
+                    cd: vec![vec![1.0]; 2],
+                },
                 ..base.clone()
             },
             "disturbance_model.bd rows",
@@ -384,12 +572,18 @@ fn invalid_parameters_name_the_field() {
     assert_eq!(field_of(Mpc::new(&with_d, &base).unwrap_err()), "model.d");
     // an output disturbance on an integrating plant is not detectable
     let integ = Ss::from_rows(&[vec![0.0]], &[vec![1.0]], &[vec![1.0]], &[vec![0.0]]).unwrap();
-    let p1 = MpcParams { ts: Some(0.1), ..MpcParams::default() };
+    let p1 = MpcParams {
+        ts: Some(0.1),
+        ..MpcParams::default()
+    };
     assert!(matches!(
         Mpc::new(&integ, &p1).unwrap_err(),
         ControlError::DisturbanceNotDetectable { rank: 1, required: 2 }
     ));
-    let p2 = MpcParams { disturbance_model: MpcDisturbanceModel::Input, ..p1 };
+    let p2 = MpcParams {
+        disturbance_model: MpcDisturbanceModel::Input,
+        ..p1
+    };
     assert!(Mpc::new(&integ, &p2).is_ok());
 }
 
@@ -443,7 +637,11 @@ fn update_allocates_nothing_in_steady_use() {
         let mut inner = 0;
         for k in k0..k0 + n {
             plant.output(&mut y);
-            let r = if (k / 40) % 2 == 0 { [1.0, -0.5, 0.8] } else { [-0.5, 0.7, 0.0] };
+            let r = if (k / 40) % 2 == 0 {
+                [1.0, -0.5, 0.8]
+            } else {
+                [-0.5, 0.7, 0.0]
+            };
             // allocation_counter counts this thread's allocations only (tests run in parallel threads)
             inner += allocation_counter::measure(|| mpc.update(k as f64 * 0.1, &r, &y, &mut u)).count_total;
             assert!(mpc.last_solve().status.is_solved());

@@ -52,7 +52,7 @@ pub struct MpcCsc {
 impl MpcCsc {
     /// From `(row, column, value)` triplets; duplicates are summed.
     fn from_triplets(nrows: usize, ncols: usize, mut t: Vec<(usize, usize, f64)>) -> MpcCsc {
-        t.sort_by(|a, b| (a.1, a.0).cmp(&(b.1, b.0)));
+        t.sort_by_key(|e| (e.1, e.0));
         let mut colptr = vec![0usize; ncols + 1];
         let mut rowval: Vec<usize> = Vec::with_capacity(t.len());
         let mut nzval: Vec<f64> = Vec::with_capacity(t.len());

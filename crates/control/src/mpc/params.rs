@@ -153,7 +153,11 @@ fn expand(field: &str, v: &[f64], n: usize, default: f64) -> Result<Vec<f64>> {
 fn weight(field: &str, v: &[f64]) -> Result<()> {
     for (i, &w) in v.iter().enumerate() {
         if !(w.is_finite() && w >= 0.0) {
-            return Err(ControlError::invalid(format!("{field}[{i}]"), w, "must be finite and >= 0"));
+            return Err(ControlError::invalid(
+                format!("{field}[{i}]"),
+                w,
+                "must be finite and >= 0",
+            ));
         }
     }
     Ok(())
@@ -173,10 +177,18 @@ fn pair(lo_name: &str, lo: &[f64], hi_name: &str, hi: &[f64]) -> Result<()> {
     no_nan(hi_name, hi)?;
     for i in 0..lo.len() {
         if lo[i] == f64::INFINITY {
-            return Err(ControlError::invalid(format!("{lo_name}[{i}]"), lo[i], "a lower limit cannot be +inf"));
+            return Err(ControlError::invalid(
+                format!("{lo_name}[{i}]"),
+                lo[i],
+                "a lower limit cannot be +inf",
+            ));
         }
         if hi[i] == f64::NEG_INFINITY {
-            return Err(ControlError::invalid(format!("{hi_name}[{i}]"), hi[i], "an upper limit cannot be -inf"));
+            return Err(ControlError::invalid(
+                format!("{hi_name}[{i}]"),
+                hi[i],
+                "an upper limit cannot be -inf",
+            ));
         }
         if lo[i] > hi[i] {
             return Err(ControlError::invalid(
@@ -200,7 +212,11 @@ impl MpcParams {
     pub(crate) fn expanded(&self, nu: usize, ny: usize) -> Result<Expanded> {
         if let Some(ts) = self.ts {
             if !(ts.is_finite() && ts > 0.0) {
-                return Err(ControlError::invalid("ts", ts, "must be a positive, finite sample time"));
+                return Err(ControlError::invalid(
+                    "ts",
+                    ts,
+                    "must be a positive, finite sample time",
+                ));
             }
         }
         if self.prediction_horizon == 0 {
@@ -261,10 +277,18 @@ impl MpcParams {
         }
         let soft = e.y_min.iter().chain(&e.y_max).any(|v| v.is_finite());
         if !(self.slack_l1_weight.is_finite() && self.slack_l1_weight >= 0.0) {
-            return Err(ControlError::invalid("slack_l1_weight", self.slack_l1_weight, "must be finite and >= 0"));
+            return Err(ControlError::invalid(
+                "slack_l1_weight",
+                self.slack_l1_weight,
+                "must be finite and >= 0",
+            ));
         }
         if !(self.slack_l2_weight.is_finite() && self.slack_l2_weight >= 0.0) {
-            return Err(ControlError::invalid("slack_l2_weight", self.slack_l2_weight, "must be finite and >= 0"));
+            return Err(ControlError::invalid(
+                "slack_l2_weight",
+                self.slack_l2_weight,
+                "must be finite and >= 0",
+            ));
         }
         if soft && self.slack_l1_weight == 0.0 && self.slack_l2_weight == 0.0 {
             return Err(ControlError::invalid(

@@ -116,7 +116,16 @@ impl Mpc {
         let mut w = vec![0.0; nx.max(ny)];
         let u0 = design.ex.u_initial.clone();
         let zt = vec![0.0; nx + nu];
-        design.fill_vectors(&vec![0.0; nx], &vec![0.0; nd], &u0, &vec![0.0; ny], &zt[nx..], &mut q, &mut b, &mut w);
+        design.fill_vectors(
+            &vec![0.0; nx],
+            &vec![0.0; nd],
+            &u0,
+            &vec![0.0; ny],
+            &zt[nx..],
+            &mut q,
+            &mut b,
+            &mut w,
+        );
         let p = design.params();
         let qp = ClarabelQp::new(qpd, &q, &b, p.max_iter, p.tolerance)?;
         let lim = design
@@ -192,7 +201,14 @@ impl Mpc {
     /// One MPC move for a given estimate, bypassing the filter: the plant state `x` (`nx`), the disturbance `d`
     /// (`nd`), the input last applied `u_prev` (`nu`) and the reference `r` (`ny`); writes the first move into
     /// `u` (`nu`). The estimator state and the runtime's previous input are not changed.
-    pub fn solve_move(&mut self, x: &[f64], d: &[f64], u_prev: &[f64], r: &[f64], u: &mut [f64]) -> Result<&MpcSolveInfo> {
+    pub fn solve_move(
+        &mut self,
+        x: &[f64],
+        d: &[f64],
+        u_prev: &[f64],
+        r: &[f64],
+        u: &mut [f64],
+    ) -> Result<&MpcSolveInfo> {
         let (nx, nu, ny, nd) = self.design.dims();
         check_len("x", x, nx)?;
         check_len("d", d, nd)?;
@@ -295,10 +311,7 @@ impl Controller for Mpc {
     }
     fn update(&mut self, _t: f64, r: &[f64], y: &[f64], u: &mut [f64]) {
         let (nx, nu, ny, _) = self.design.dims();
-        let bad = r.len() != ny
-            || y.len() != ny
-            || u.len() != nu
-            || r.iter().chain(y).any(|v| !v.is_finite());
+        let bad = r.len() != ny || y.len() != ny || u.len() != nu || r.iter().chain(y).any(|v| !v.is_finite());
         if bad {
             // keep the estimate moving with the model (no measurement update) when only the values are bad
             if self.started && r.len() == ny && y.len() == ny && u.len() == nu {
