@@ -616,7 +616,7 @@ fn plant_3x3() -> Ss {
 }
 
 #[test]
-fn update_allocates_nothing_in_steady_use() {
+fn update_allocates_only_clarabels_one_per_sample() {
     let params = MpcParams {
         ts: Some(0.1),
         prediction_horizon: 20,
