@@ -71,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let info = mpc.last_solve();
     println!(
-        "disturbance estimate {:?} (the load was -0.4 on input 1); last solve: {:?}, {} iterations, {:.0} us",
+        "disturbance estimate {:?} (the load of -0.4 on input 1 and the model error, as seen through the model); last solve: {:?}, {} iterations, {:.0} us",
         mpc.disturbance_estimate(),
         info.status,
         info.iterations,
