@@ -2,7 +2,7 @@
 //! tracking under model mismatch and an unmeasured disturbance, hard limits in closed loop, soft output limits
 //! (held when feasible, relaxed and reported when not), parameter validation, and no allocation per sample.
 
-use cefas_control::mpc::{Mpc, MpcDesign, MpcDisturbanceModel, MpcParams, MpcStatus};
+use cefas_control::mpc::{Mpc, MpcDesign, MpcDisturbanceModel, MpcParams, MpcQpForm, MpcStatus};
 use cefas_control::reference::Reference;
 use cefas_control::{simulate, ControlError, Controller, SimOptions};
 use cefas_lti::linalg::{self, Mat};
@@ -63,10 +63,17 @@ fn first_move_matches_independent_qp() {
     let f = fixtures();
     let mut report = vec![];
     let mut worst = 0.0f64;
-    for case in f["cases"].as_array().unwrap() {
-        let name = case["name"].as_str().unwrap();
+    for (case, form) in f["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|c| [(c, MpcQpForm::Sparse), (c, MpcQpForm::Condensed)])
+    {
+        let name = format!("{} ({form:?})", case["name"].as_str().unwrap());
+        let name = name.as_str();
         let sys = model_of(&case["model"]);
-        let params: MpcParams = serde_json::from_value(case["params"].clone()).unwrap();
+        let mut params: MpcParams = serde_json::from_value(case["params"].clone()).unwrap();
+        params.qp_form = form;
         let mut mpc = Mpc::new(&sys, &params).unwrap();
         let exp = &case["expected"];
         let nu = sys.n_inputs();
@@ -106,7 +113,7 @@ fn first_move_matches_independent_qp() {
         let relaxed = exp["slack_max"].as_f64().unwrap() > 1e-6;
         assert_eq!(info.output_limits_relaxed, relaxed, "{name}");
     }
-    assert_eq!(report.len(), 5);
+    assert_eq!(report.len(), 10);
     println!("{}\nworst |u0 - u0_ref| = {worst:.2e}", report.join("\n"));
 }
 
@@ -628,7 +635,17 @@ fn update_allocates_only_clarabels_one_per_sample() {
         y_max: vec![1.2; 3],
         ..MpcParams::default()
     };
-    let design = MpcDesign::new(&plant_3x3(), &params).unwrap();
+    for form in [MpcQpForm::Sparse, MpcQpForm::Condensed] {
+        let params = MpcParams {
+            qp_form: form,
+            ..params.clone()
+        };
+        allocations_of(&params, form);
+    }
+}
+
+fn allocations_of(params: &MpcParams, form: MpcQpForm) {
+    let design = MpcDesign::new(&plant_3x3(), params).unwrap();
     let mut mpc = Mpc::from_design(design).unwrap();
     let mut plant = SsPlant::new(plant_3x3());
     let mut y = [0.0; 3];
@@ -651,7 +668,7 @@ fn update_allocates_only_clarabels_one_per_sample() {
     };
     let first = count(&mut mpc, 0, 5);
     let steady = count(&mut mpc, 5, 200);
-    println!("allocations in update: {first} in the first 5 samples, {steady} in the next 200");
+    println!("{form:?}: allocations in update: {first} in the first 5 samples, {steady} in the next 200");
     // The MPC code allocates nothing; Clarabel's solve allocates once per call: `Timers::reset_timer("solve")`
     // clears the solve timer's sub-timer map, dropping the nested map of "IP iteration", which is rebuilt.
     assert!(steady <= 200, "update allocated {steady} times in 200 samples");

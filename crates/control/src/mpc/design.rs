@@ -32,7 +32,7 @@ use cefas_lti::Ss;
 
 use crate::error::{ControlError, Result};
 use crate::kalman::{dlqe, KalmanDesign};
-use crate::mpc::params::{Expanded, MpcDisturbanceModel, MpcParams};
+use crate::mpc::params::{Expanded, MpcDisturbanceModel, MpcParams, MpcQpForm};
 
 /// A sparse matrix in compressed-sparse-column form (0-based, row indices sorted within each column).
 #[derive(Debug, Clone, PartialEq)]
@@ -110,7 +110,8 @@ pub struct MpcQp {
     pub n_equalities: usize,
     /// Number of inequality rows (`A z <= b`), after the equalities.
     pub n_inequalities: usize,
-    /// Offset of `x_1` in `z` (`nu Nc`; the moves `u_0..u_{Nc-1}` come first).
+    /// Offset of `x_1` in `z` (`nu Nc`; the moves `u_0..u_{Nc-1}` come first; the condensed form has no states,
+    /// so this equals `slack_offset`).
     pub state_offset: usize,
     /// Offset of the slacks in `z` (`nu Nc + nx Np`).
     pub slack_offset: usize,
@@ -135,8 +136,23 @@ enum BRow {
     YMax(usize),
     /// `-(C x_i)_o - ε <= -(y_min[o] - (Cd d̂)_o)`.
     YMin(usize),
+    /// Condensed form: `Θ_row U - ε <= y_max[o] - f[row]` (`f` the free response of output `o` at that step).
+    YMaxC { o: usize, row: usize },
+    /// Condensed form: `-Θ_row U - ε <= -(y_min[o] - f[row])`.
+    YMinC { o: usize, row: usize },
     /// `-ε <= 0`.
     Slack,
+}
+
+/// The prediction matrices of the condensed form: `y = Θ U + Fx x̂ + Fd d̂` stacked over the horizon.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Condensed {
+    /// `Θᵀ` (`nu Nc x ny Np`).
+    pub theta_t: Dense,
+    /// `Fx` (`ny Np x nx`).
+    pub fx: Dense,
+    /// `Fd` (`ny Np x nd`).
+    pub fd: Dense,
 }
 
 /// A row-major dense matrix for the allocation-free per-sample products.
@@ -218,6 +234,7 @@ pub struct MpcDesign {
     pub(crate) qp: MpcQp,
     brows: Vec<BRow>,
     pub(crate) ns: usize,
+    condensed: Option<Condensed>,
 }
 
 fn mat_from_rows(field: &str, rows: &[Vec<f64>], r: usize, c: usize) -> Result<Mat> {
@@ -356,7 +373,16 @@ impl MpcDesign {
                 ns += 1;
             }
         }
-        let (qp, brows) = build_qp(&a, &b, &c, &ex, params, nx, nu, ny, np, nc, ns, &slack_of);
+        let (qp, brows, condensed) = match params.qp_form {
+            MpcQpForm::Sparse => {
+                let (qp, brows) = build_qp(&a, &b, &c, &ex, params, nx, nu, ny, np, nc, ns, &slack_of);
+                (qp, brows, None)
+            }
+            MpcQpForm::Condensed => {
+                let (qp, brows, cd_) = build_condensed(&a, &b, &c, &bd, &cd, &ex, params, np, nc, ns, &slack_of);
+                (qp, brows, Some(cd_))
+            }
+        };
         Ok(MpcDesign {
             a_d: Dense::from_mat(&a),
             bd_d: Dense::from_mat(&bd),
@@ -384,6 +410,7 @@ impl MpcDesign {
             qp,
             brows,
             ns,
+            condensed,
         })
     }
 
@@ -461,13 +488,18 @@ impl MpcDesign {
         check_len("us", us, self.nu)?;
         let mut q = vec![0.0; self.qp.n_variables];
         let mut b = vec![0.0; self.qp.n_equalities + self.qp.n_inequalities];
-        let mut w = vec![0.0; self.nx.max(self.ny)];
+        let mut w = vec![0.0; self.scratch_len()];
         let (j0, _) = self.fill_vectors(x, d, u_prev, r, us, &mut q, &mut b, &mut w);
         Ok((q, b, j0))
     }
 
-    /// Fills `q` and `b` (no allocation; `w` is scratch of `max(nx, ny)`); returns `(J₀, first rate limit
-    /// relaxed)`.
+    /// Length of the scratch vector of [`MpcDesign::fill_vectors`].
+    pub(crate) fn scratch_len(&self) -> usize {
+        self.nx.max(self.ny) + 2 * self.ny * self.np
+    }
+
+    /// Fills `q` and `b` (no allocation; `w` is scratch of [`MpcDesign::scratch_len`]); returns `(J₀, first rate
+    /// limit relaxed)`.
     pub(crate) fn fill_vectors(
         &self,
         x: &[f64],
@@ -495,18 +527,37 @@ impl MpcDesign {
                 q[j * nu + a] = g;
             }
         }
-        // q: states, e = Cd d - r
-        let e = &mut w[..ny];
-        self.cd_d.mv(d, e, false);
-        for o in 0..ny {
-            e[o] -= r[o];
-            j0 += np as f64 * ex.qy[o] * e[o] * e[o];
-        }
-        let off = self.qp.state_offset;
-        for s in 0..nx {
-            let g = 2.0 * self.ctq.row_dot(s, e);
+        if let Some(cn) = &self.condensed {
+            // f = Fx x + Fd d (free response), e = Q (f - r); q_u += 2 Θᵀ e
+            let m = ny * np;
+            let (f, rest) = w.split_at_mut(m);
+            let e = &mut rest[..m];
+            cn.fx.mv(x, f, false);
+            cn.fd.mv(d, f, true);
             for i in 0..np {
-                q[off + i * nx + s] = g;
+                for o in 0..ny {
+                    let v = f[i * ny + o] - r[o];
+                    j0 += ex.qy[o] * v * v;
+                    e[i * ny + o] = ex.qy[o] * v;
+                }
+            }
+            for j in 0..nu * nc {
+                q[j] += 2.0 * cn.theta_t.row_dot(j, e);
+            }
+        } else {
+            // q: states, e = Cd d - r
+            let e = &mut w[..ny];
+            self.cd_d.mv(d, e, false);
+            for o in 0..ny {
+                e[o] -= r[o];
+                j0 += np as f64 * ex.qy[o] * e[o] * e[o];
+            }
+            let off = self.qp.state_offset;
+            for s in 0..nx {
+                let g = 2.0 * self.ctq.row_dot(s, e);
+                for i in 0..np {
+                    q[off + i * nx + s] = g;
+                }
             }
         }
         for k in 0..self.ns {
@@ -548,6 +599,8 @@ impl MpcDesign {
                 }
                 BRow::YMax(o) => ex.y_max[o] - self.cd_d.row_dot(o, d),
                 BRow::YMin(o) => -(ex.y_min[o] - self.cd_d.row_dot(o, d)),
+                BRow::YMaxC { o, row } => ex.y_max[o] - w[row],
+                BRow::YMinC { o, row } => -(ex.y_min[o] - w[row]),
                 BRow::Slack => 0.0,
             };
         }
@@ -785,5 +838,186 @@ fn build_qp(
             slack_offset,
         },
         brows,
+    )
+}
+
+/// Builds the condensed form: `P`, `A` (input, rate and output rows, no equalities), the row descriptors and the
+/// prediction matrices. With `x_i = A^i x̂ + Σ_{k<i} A^{i-1-k} (B u_{σ(k)} + Bd d̂)` the stacked outputs are
+/// `y = Θ U + Fx x̂ + Fd d̂`, and the output term of the cost is `|Θ U + f - r|²_Q` with `f = Fx x̂ + Fd d̂`.
+fn build_condensed(
+    a: &Mat,
+    b: &Mat,
+    c: &Mat,
+    bd: &Mat,
+    cd: &Mat,
+    ex: &Expanded,
+    params: &MpcParams,
+    np: usize,
+    nc: usize,
+    ns: usize,
+    slack_of: &[usize],
+) -> (MpcQp, Vec<BRow>, Condensed) {
+    let (nx, nu, ny, nd) = (a.nrows(), b.ncols(), c.nrows(), bd.ncols());
+    let nm = nu * nc;
+    let slack_offset = nm;
+    let nz = nm + ns;
+    // stacked prediction matrices
+    let mut theta = Mat::zeros(ny * np, nm);
+    let mut fx = Mat::zeros(ny * np, nx);
+    let mut fd = Mat::zeros(ny * np, nd);
+    let mut phi = linalg::eye(nx);
+    let mut gam = Mat::zeros(nx, nm);
+    let mut psi = Mat::zeros(nx, nd);
+    for i in 1..=np {
+        let j = (i - 1).min(nc - 1);
+        phi = a * &phi;
+        gam = a * &gam;
+        for s in 0..nx {
+            for k in 0..nu {
+                gam[(s, j * nu + k)] += b[(s, k)];
+            }
+        }
+        psi = &(a * &psi) + bd;
+        let (t_i, fx_i, fd_i) = (c * &gam, c * &phi, &(c * &psi) + cd);
+        for o in 0..ny {
+            let row = (i - 1) * ny + o;
+            for m in 0..nm {
+                theta[(row, m)] = t_i[(o, m)];
+            }
+            for s in 0..nx {
+                fx[(row, s)] = fx_i[(o, s)];
+            }
+            for s in 0..nd {
+                fd[(row, s)] = fd_i[(o, s)];
+            }
+        }
+    }
+    // P = 2 (H_u + Θᵀ Q Θ)
+    let mut h = Mat::zeros(nm, nm);
+    for j in 0..nc {
+        let mult = if j + 1 == nc { (np - nc + 1) as f64 } else { 1.0 };
+        let srate = if j + 1 == nc { 1.0 } else { 2.0 };
+        for k in 0..nu {
+            h[(j * nu + k, j * nu + k)] += mult * ex.ru[k] + srate * ex.s[k];
+            if j + 1 < nc {
+                h[(j * nu + k, (j + 1) * nu + k)] -= ex.s[k];
+                h[((j + 1) * nu + k, j * nu + k)] -= ex.s[k];
+            }
+        }
+    }
+    for row in 0..ny * np {
+        let wq = ex.qy[row % ny];
+        if wq == 0.0 {
+            continue;
+        }
+        for m1 in 0..nm {
+            let t1 = theta[(row, m1)];
+            if t1 == 0.0 {
+                continue;
+            }
+            for m2 in 0..nm {
+                h[(m1, m2)] += wq * t1 * theta[(row, m2)];
+            }
+        }
+    }
+    let mut pt = vec![];
+    for m2 in 0..nm {
+        for m1 in 0..=m2 {
+            let v = 0.5 * (h[(m1, m2)] + h[(m2, m1)]);
+            if v != 0.0 || m1 == m2 {
+                pt.push((m1, m2, 2.0 * v));
+            }
+        }
+    }
+    for k in 0..ns {
+        pt.push((slack_offset + k, slack_offset + k, 2.0 * params.slack_l2_weight));
+    }
+    let p = MpcCsc::from_triplets(nz, nz, pt);
+    // A: input and rate rows as in the sparse form, then the output rows
+    let iu = |j: usize, k: usize| j * nu + k;
+    let mut at: Vec<(usize, usize, f64)> = vec![];
+    let mut brows = vec![];
+    let mut row = 0;
+    for j in 0..nc {
+        for k in 0..nu {
+            if ex.u_max[k].is_finite() {
+                at.push((row, iu(j, k), 1.0));
+                brows.push(BRow::UMax(k));
+                row += 1;
+            }
+            if ex.u_min[k].is_finite() {
+                at.push((row, iu(j, k), -1.0));
+                brows.push(BRow::UMin(k));
+                row += 1;
+            }
+            if ex.du_max[k].is_finite() {
+                at.push((row, iu(j, k), 1.0));
+                if j > 0 {
+                    at.push((row, iu(j - 1, k), -1.0));
+                }
+                brows.push(BRow::RateMax { a: k, first: j == 0 });
+                row += 1;
+            }
+            if ex.du_min[k].is_finite() {
+                at.push((row, iu(j, k), -1.0));
+                if j > 0 {
+                    at.push((row, iu(j - 1, k), 1.0));
+                }
+                brows.push(BRow::RateMin { a: k, first: j == 0 });
+                row += 1;
+            }
+        }
+    }
+    for i in 1..=np {
+        for o in 0..ny {
+            let k = slack_of[o];
+            if k == usize::MAX {
+                continue;
+            }
+            let frow = (i - 1) * ny + o;
+            for (sign, finite, max) in [
+                (1.0, ex.y_max[o].is_finite(), true),
+                (-1.0, ex.y_min[o].is_finite(), false),
+            ] {
+                if !finite {
+                    continue;
+                }
+                for m in 0..nm {
+                    if theta[(frow, m)] != 0.0 {
+                        at.push((row, m, sign * theta[(frow, m)]));
+                    }
+                }
+                at.push((row, slack_offset + k, -1.0));
+                brows.push(if max {
+                    BRow::YMaxC { o, row: frow }
+                } else {
+                    BRow::YMinC { o, row: frow }
+                });
+                row += 1;
+            }
+        }
+    }
+    for k in 0..ns {
+        at.push((row, slack_offset + k, -1.0));
+        brows.push(BRow::Slack);
+        row += 1;
+    }
+    let amat = MpcCsc::from_triplets(row, nz, at);
+    (
+        MpcQp {
+            p,
+            a: amat,
+            n_variables: nz,
+            n_equalities: 0,
+            n_inequalities: row,
+            state_offset: nm,
+            slack_offset,
+        },
+        brows,
+        Condensed {
+            theta_t: Dense::from_mat(&linalg::transpose(&theta)),
+            fx: Dense::from_mat(&fx),
+            fd: Dense::from_mat(&fd),
+        },
     )
 }

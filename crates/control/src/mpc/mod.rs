@@ -47,5 +47,5 @@ pub mod qp;
 pub mod runtime;
 
 pub use design::{MpcCsc, MpcDesign, MpcQp};
-pub use params::{MpcDisturbanceModel, MpcParams};
+pub use params::{MpcDisturbanceModel, MpcParams, MpcQpForm};
 pub use runtime::{Mpc, MpcSolveInfo, MpcStatus};

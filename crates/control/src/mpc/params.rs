@@ -37,6 +37,18 @@ pub enum MpcDisturbanceModel {
     },
 }
 
+/// How the MPC's QP is formed ([`crate::mpc::design`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MpcQpForm {
+    /// Moves, predicted states and slacks as variables, the model as equality rows (banded KKT matrix).
+    #[default]
+    Sparse,
+    /// Moves and slacks only, the states eliminated through the prediction matrices (Maciejowski 2002, §3.1):
+    /// fewer, denser rows; smaller for short control horizons.
+    Condensed,
+}
+
 /// Settings of a linear MPC (see [`crate::mpc`] for the problem solved).
 ///
 /// Vectors indexed by input (`nu` entries) or output (`ny` entries) may be left empty to take the default for
@@ -88,6 +100,8 @@ pub struct MpcParams {
     /// The input assumed applied before the first sample, `u[-1]`, for the first rate limit and rate weight
     /// (default 0 for every input).
     pub u_initial: Vec<f64>,
+    /// How the QP is formed (default [`MpcQpForm::Sparse`]).
+    pub qp_form: MpcQpForm,
     /// Iteration limit of the QP solver (default 50).
     pub max_iter: u32,
     /// Tolerance of the QP solver: duality gap (absolute and relative) and feasibility (default 1e-8,
@@ -117,6 +131,7 @@ impl Default for MpcParams {
             estimator_disturbance_variance: 1.0,
             estimator_measurement_variance: 1.0,
             u_initial: vec![],
+            qp_form: MpcQpForm::Sparse,
             max_iter: 50,
             tolerance: 1e-8,
         }

@@ -113,7 +113,7 @@ impl Mpc {
         let (nx, nu, ny, nd) = design.dims();
         let mut b = vec![0.0; qpd.n_equalities + qpd.n_inequalities];
         let mut q = vec![0.0; qpd.n_variables];
-        let mut w = vec![0.0; nx.max(ny)];
+        let mut w = vec![0.0; design.scratch_len()];
         let u0 = design.ex.u_initial.clone();
         let zt = vec![0.0; nx + nu];
         design.fill_vectors(
