@@ -6,8 +6,8 @@
 //!    QP vectors and the Clarabel solve), printed with the iteration counts.
 //! 2. Criterion: one closed-loop sample (plant step + `update`) at a time, cycling through the same run.
 //!
-//! With `CEFAS_MPC_QP_SEQUENCE=prefix` the QP of every sample of one run is written to `prefix.nc5.json` and
-//! `prefix.nc20.json` (constant `P`, `A`,
+//! Both QP forms are run ([`MpcQpForm`]). With `CEFAS_MPC_QP_SEQUENCE=prefix` the QP of every sample of one run
+//! is written to `prefix.condensed.nc5.json`, `prefix.sparse.nc5.json`, ... (lower case) (constant `P`, `A`,
 //! the cones, and each sample's `q`, `b`, the first move and the solve time), which `tools/peers/mpc_bench.py`
 //! solves again with the Python packages of Clarabel and OSQP.
 //!
@@ -16,7 +16,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use cefas_control::mpc::{Mpc, MpcParams};
+use cefas_control::mpc::{Mpc, MpcParams, MpcQpForm};
 use cefas_control::Controller;
 use cefas_lti::{Plant, Ss, SsPlant};
 use criterion::{criterion_group, Criterion};
@@ -51,8 +51,9 @@ fn plant_3x3() -> Ss {
     Ss::from_rows(&a, &b, &c, &vec![vec![0.0; 3]; 3]).expect("valid model")
 }
 
-fn params(nc: usize) -> MpcParams {
+fn params(nc: usize, form: MpcQpForm) -> MpcParams {
     MpcParams {
+        qp_form: form,
         ts: Some(TS),
         prediction_horizon: 20,
         control_horizon: nc,
@@ -85,9 +86,9 @@ struct Loop {
 }
 
 impl Loop {
-    fn new(nc: usize) -> Loop {
+    fn new(nc: usize, form: MpcQpForm) -> Loop {
         Loop {
-            mpc: Mpc::new(&plant_3x3(), &params(nc)).expect("valid MPC"),
+            mpc: Mpc::new(&plant_3x3(), &params(nc, form)).expect("valid MPC"),
             plant: SsPlant::new(plant_3x3()),
             k: 0,
             y: [0.0; 3],
@@ -119,11 +120,11 @@ fn csc_json(m: &cefas_control::mpc::MpcCsc) -> serde_json::Value {
     serde_json::json!({"nrows": m.nrows, "ncols": m.ncols, "colptr": m.colptr, "rowval": m.rowval, "nzval": m.nzval})
 }
 
-fn closed_loop_report(nc: usize) {
-    let mut lp = Loop::new(nc);
+fn closed_loop_report(nc: usize, form: MpcQpForm) {
+    let mut lp = Loop::new(nc, form);
     let qp = lp.mpc.design().qp().clone();
     println!(
-        "mpc closed loop: 3x3 model, 7 states + 3 disturbances, Np = 20, Nc = {nc}: QP {} variables, {} equalities, \
+        "mpc closed loop: 3x3 model, 7 states + 3 disturbances, Np = 20, Nc = {nc}, {form:?}: QP {} variables, {} equalities, \
          {} inequalities, nnz(P) = {}, nnz(A) = {}",
         qp.n_variables,
         qp.n_equalities,
@@ -133,7 +134,7 @@ fn closed_loop_report(nc: usize) {
     );
     let dump = std::env::var("CEFAS_MPC_QP_SEQUENCE")
         .ok()
-        .map(|p| format!("{p}.nc{nc}.json"));
+        .map(|p| format!("{p}.{form:?}.nc{nc}.json").to_lowercase());
     let mut seq = vec![];
     let mut times = vec![];
     let (mut iters, mut iters_max, mut relaxed, mut not_solved) = (0u64, 0u32, 0usize, 0usize);
@@ -165,7 +166,7 @@ fn closed_loop_report(nc: usize) {
     sorted.sort_by(|a, b| a.partial_cmp(b).expect("finite times"));
     let p99 = sorted[(0.99 * n) as usize];
     println!(
-        "mpc closed loop, Nc = {nc}: {} samples: update mean {:.1} us, p99 {:.1} us, worst {:.1} us (QP solve worst {:.1} us); \
+        "mpc closed loop, Nc = {nc}, {form:?}: {} samples: update mean {:.1} us, p99 {:.1} us, worst {:.1} us (QP solve worst {:.1} us); \
          iterations mean {:.1}, max {iters_max}; {relaxed} samples with a relaxed output limit, {not_solved} not solved",
         times.len(),
         1e6 * mean,
@@ -189,19 +190,28 @@ fn closed_loop_report(nc: usize) {
 }
 
 fn bench(c: &mut Criterion) {
-    for nc in [5, 20] {
-        let mut lp = Loop::new(nc);
-        c.bench_function(&format!("mpc/closed_loop_sample_3x3_np20_nc{nc}"), |b| {
-            b.iter(|| black_box(lp.sample()))
-        });
+    for (nc, form) in [
+        (5, MpcQpForm::Condensed),
+        (5, MpcQpForm::Sparse),
+        (20, MpcQpForm::Condensed),
+    ] {
+        let mut lp = Loop::new(nc, form);
+        let name = format!("mpc/closed_loop_sample_3x3_np20_nc{nc}_{form:?}").to_lowercase();
+        c.bench_function(&name, |b| b.iter(|| black_box(lp.sample())));
     }
 }
 
 criterion_group!(benches, bench);
 
 fn main() {
-    closed_loop_report(5);
-    closed_loop_report(20);
+    for (nc, form) in [
+        (5, MpcQpForm::Condensed),
+        (5, MpcQpForm::Sparse),
+        (20, MpcQpForm::Condensed),
+        (20, MpcQpForm::Sparse),
+    ] {
+        closed_loop_report(nc, form);
+    }
     benches();
     Criterion::default().configure_from_args().final_summary();
 }

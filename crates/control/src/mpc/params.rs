@@ -41,11 +41,14 @@ pub enum MpcDisturbanceModel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum MpcQpForm {
-    /// Moves, predicted states and slacks as variables, the model as equality rows (banded KKT matrix).
-    #[default]
+    /// Moves, predicted states and slacks as variables, the model as equality rows (banded KKT matrix): the
+    /// better choice for long control horizons (on the benchmark model, Nc = 20: 9-19 ms against 14-16 ms per
+    /// sample on the loaded machine).
     Sparse,
     /// Moves and slacks only, the states eliminated through the prediction matrices (Maciejowski 2002, §3.1):
-    /// fewer, denser rows; smaller for short control horizons.
+    /// fewer, denser rows; the default, much smaller for short control horizons (benchmark, Nc = 5: about 3 ms
+    /// against 7.6 ms per sample for the sparse form on the loaded machine).
+    #[default]
     Condensed,
 }
 
@@ -100,7 +103,7 @@ pub struct MpcParams {
     /// The input assumed applied before the first sample, `u[-1]`, for the first rate limit and rate weight
     /// (default 0 for every input).
     pub u_initial: Vec<f64>,
-    /// How the QP is formed (default [`MpcQpForm::Sparse`]).
+    /// How the QP is formed (default [`MpcQpForm::Condensed`]).
     pub qp_form: MpcQpForm,
     /// Iteration limit of the QP solver (default 50).
     pub max_iter: u32,
@@ -131,7 +134,7 @@ impl Default for MpcParams {
             estimator_disturbance_variance: 1.0,
             estimator_measurement_variance: 1.0,
             u_initial: vec![],
-            qp_form: MpcQpForm::Sparse,
+            qp_form: MpcQpForm::Condensed,
             max_iter: 50,
             tolerance: 1e-8,
         }
