@@ -2,7 +2,7 @@
 //! steady-state target map and the sparse QP matrices, all computed once from an [`Ss`] model and
 //! [`MpcParams`].
 //!
-//! # The QP (sparse, "simultaneous" form; Rawlings, Mayne & Diehl 2017, §8.8; Maciejowski 2002, §3.2)
+//! # The sparse QP ("simultaneous" form, [`crate::mpc::MpcQpForm::Sparse`]; Rawlings, Mayne & Diehl 2017, §8.8)
 //!
 //! Decision vector `z = [u_0, .., u_{Nc-1}, x_1, .., x_{Np}, ε]` (`nu Nc + nx Np + ns` entries, `ns` the number
 //! of outputs with a finite soft limit). With `σ(i) = min(i, Nc - 1)` (the input is held after the control
@@ -23,8 +23,15 @@
 //!
 //! The L1 term is an exact penalty (Kerrigan & Maciejowski 2000): for `ρ₁` above the largest multiplier of the
 //! output limits the slack is zero whenever the limits can hold. The sparse form keeps the KKT matrix banded,
-//! so an interior-point iteration costs `O(Np (nx + nu)³)` instead of the condensed form's `O((Nc nu)³)` plus
-//! dense products.
+//! so an interior-point iteration costs `O(Np (nx + nu)³)`.
+//!
+//! # The condensed form ([`crate::mpc::MpcQpForm::Condensed`], the default; Maciejowski 2002, §3.1)
+//!
+//! The states are eliminated: with `x_i = A^i x̂ + Σ_{k<i} A^{i-1-k} (B u_{σ(k)} + Bd d̂)` the stacked outputs are
+//! `Y = Θ U + f`, `f = Fx x̂ + Fd d̂` (the free response), and `z = [u_0, .., u_{Nc-1}, ε]`. The output term becomes
+//! `|Θ U + f - r|²_Q` (`P` gains `2 Θᵀ Q Θ`, `q` gains `2 Θᵀ Q (f - r)`), the output limits become rows of `Θ`
+//! with `f` on the right, and there are no equality rows. The KKT system has `nu Nc + ns` dense columns instead of
+//! the sparse form's `nx Np` extra rows: smaller for short control horizons, larger for long ones.
 
 use cefas_lti::discretize::c2d_zoh;
 use cefas_lti::linalg::{self, Mat};

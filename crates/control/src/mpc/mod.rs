@@ -24,8 +24,8 @@
 //!   Maciejowski 2000, "Soft constraints and exact penalty functions in model predictive control"), so the
 //!   QP is always feasible and the limits hold whenever they can; [`MpcSolveInfo::slack_max`] reports the
 //!   relaxation.
-//! - **The QP** is formed sparsely ([`design`]) and solved by Clarabel ([`qp`]), set up once; every sample only
-//!   `q` and `b` change.
+//! - **The QP** is formed condensed (default) or sparse ([`MpcQpForm`], [`design`]) and solved by Clarabel
+//!   ([`qp`]), set up once; every sample only `q` and `b` change.
 //!
 //! ```no_run
 //! use cefas_control::mpc::{Mpc, MpcParams};
