@@ -19,7 +19,7 @@
 //! `y_min - ε <= C x_i + Cd d̂ <= y_max + ε` (`i = 1..Np`, one slack per limited output), and `ε >= 0`.
 //! It is passed to the solver as `min ½ zᵀ P z + qᵀ z` s.t. `A z + s = b`, `s ∈ {0}^{nx Np} × R₊^{m_in}`: `P`
 //! and `A` are constant (built here); `q` and `b` are affine in `(x̂, d̂, u_{-1}, r, u_s)` and rebuilt each
-//! sample without allocation ([`MpcDesign::qp_vectors`]).
+//! sample without allocation (the runtime's buffers; [`MpcDesign::qp_vectors`] returns fresh ones).
 //!
 //! The L1 term is an exact penalty (Kerrigan & Maciejowski 2000): for `ρ₁` above the largest multiplier of the
 //! output limits the slack is zero whenever the limits can hold. The sparse form keeps the KKT matrix banded,

@@ -12,8 +12,9 @@
 //!    hold exactly), or, if the solver did not return a solution, holds the last input (projected the same
 //!    way).
 //!
-//! The per-sample work allocates nothing in the MPC code; Clarabel's solve itself does not allocate either in
-//! steady use (checked by a counting allocator in `crates/control/tests/mpc.rs`).
+//! The per-sample work allocates nothing in the MPC code; Clarabel's solve allocates once per call (its timer
+//! tree: `Timers::reset_timer("solve")` drops and rebuilds a nested map), which the counting-allocator test in
+//! `crates/control/tests/mpc.rs` finds and allows (at most one allocation per `update`).
 
 use std::time::Instant;
 
