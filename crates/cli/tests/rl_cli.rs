@@ -145,7 +145,11 @@ fn evaluate_compares_with_lqg_on_every_plant() {
         // not compared with pidtune's reason, as the report does (before the unification `cefas evaluate` ran
         // a zero PID in its place)
         let pid_run = v["controllers"].as_array().unwrap().iter().any(|c| c["name"] == "pid");
-        let pid_missing = v["missing"].as_array().unwrap().iter().any(|m| m.as_str().unwrap().starts_with("pid:"));
+        let pid_missing = v["missing"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m.as_str().unwrap().starts_with("pid:"));
         assert!(pid_run || (plant == "tf051" && pid_missing), "{plant}: {v}");
     }
 }
