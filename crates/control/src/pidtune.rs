@@ -18,7 +18,9 @@
 //!
 //! The sign of the controller follows from `C*` and so negative-gain plants get negative gains. Non-minimum-phase,
 //! integrating and unstable plants go through the same test (stability is checked on the closed-loop poles, so
-//! the Nyquist count is implicit). When no candidate passes, the error reports the number of open-loop RHP poles
+//! the Nyquist count is implicit). At a fixed crossover (`TuneOptions::crossover`) where the target margin cannot
+//! be met, the best design is returned, as MATLAB does, with a warning in the notes ([`TuneResult::warnings`])
+//! carrying the margin achieved. Otherwise, when no candidate passes, the error reports the number of open-loop RHP poles
 //! `P`, the fewest closed-loop RHP poles `Z` seen, and the net encirclements `N = P - Z` of `-1` (Nyquist).
 //!
 //! # MIGO (`migo`)
@@ -33,6 +35,7 @@
 //! ([`half_rule`]) for plants with real poles: `Kc = τ1/(k (τc + θ))`, `Ti = min(τ1, 4 (τc + θ))`, `Td = τ2`
 //! (series form), integrating: `Kc = 1/(k (τc + θ))`, `Ti = 4 (τc + θ)`. Default `τc = θ`.
 
+use cefas_lti::response::margins::all_margins_tf;
 use cefas_lti::{poly, Tf, C64};
 use serde::{Deserialize, Serialize};
 
@@ -182,9 +185,15 @@ pub struct LoopReport {
     pub open_loop_rhp_poles: usize,
     /// Net counter-clockwise encirclements of -1 implied by the argument principle, `N = P - Z`.
     pub encirclements: i64,
-    /// Gain crossover frequencies (rad/s), increasing.
+    /// Gain crossover frequencies (rad/s), increasing (including `w = 0` when `|L(0)| = 1`).
     pub gain_crossovers: Vec<f64>,
-    /// Phase margin in degrees at the crossover with the smallest margin (inf: no crossover).
+    /// The phase margin at each gain crossover, `(arg L mod 360) - 180` degrees in `[-180, 180)`, in the
+    /// order of [`LoopReport::gain_crossovers`].
+    #[serde(default)]
+    pub phase_margins: Vec<f64>,
+    /// Phase margin in degrees as python-control's `stability_margins` and MATLAB's `margin` choose it: the
+    /// crossover with the smallest `|PM|` (inf: no crossover). Computed by
+    /// [`cefas_lti::response::margins::all_margins_tf`] on `L = C G`.
     pub phase_margin: f64,
     /// The crossover of [`LoopReport::phase_margin`] (NaN: none).
     pub crossover: f64,
@@ -200,6 +209,9 @@ pub struct LoopReport {
     pub closed_loop_poles: Vec<(f64, f64)>,
 }
 
+/// Prefix of the entries of [`TuneResult::notes`] that are warnings (see [`TuneResult::warnings`]).
+pub const TUNE_WARNING_PREFIX: &str = "warning:";
+
 /// The outcome of a tuning.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TuneResult {
@@ -213,6 +225,18 @@ pub struct TuneResult {
     pub report: LoopReport,
     /// Notes on how the design was chosen.
     pub notes: Vec<String>,
+}
+
+impl TuneResult {
+    /// The notes that are warnings (they start with [`TUNE_WARNING_PREFIX`]): e.g. a target phase margin that
+    /// could not be met at a fixed crossover, with the margin achieved.
+    pub fn warnings(&self) -> Vec<&str> {
+        self.notes
+            .iter()
+            .filter(|n| n.starts_with(TUNE_WARNING_PREFIX))
+            .map(|n| n.as_str())
+            .collect()
+    }
 }
 
 /// Characteristic frequencies of a model: magnitudes of nonzero poles and zeros.
@@ -263,15 +287,17 @@ fn count_rhp(roots: &[C64]) -> usize {
     roots.iter().filter(|z| z.re >= 0.0).count()
 }
 
-fn wrap_deg(x: f64) -> f64 {
-    let mut y = (x + 180.0).rem_euclid(360.0) - 180.0;
-    if y <= -180.0 {
-        y += 360.0;
-    }
-    y
+/// The smallest (signed) phase margin over every gain crossover (inf without crossover): the tuning
+/// criterion "the target margin at every crossover".
+fn worst_phase_margin(rep: &LoopReport) -> f64 {
+    rep.phase_margins.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
-/// Analyzes the loop `L = C G` under unity negative feedback.
+/// Analyzes the loop `L = C G` under unity negative feedback: closed-loop poles (roots of
+/// `den_C den_G + num_C num_G`), the Nyquist figures, the margins of
+/// [`cefas_lti::response::margins::all_margins_tf`] on `L` (every crossing, `w = 0` included; the minimum
+/// margins chosen as python-control's `stability_margins` and MATLAB's `margin` do: the phase margin of smallest
+/// `|PM|`, the gain margin nearest 1 in log scale) and the peak sensitivity `Ms`.
 pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
     if !plant.domain().is_continuous() {
         return Err(ControlError::invalid(
@@ -294,60 +320,14 @@ pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
     let extra: Vec<f64> = poly::roots(&cn).unwrap_or_default().iter().map(|z| z.norm()).collect();
     let grid = analysis_grid(plant, &extra)?;
     let vals: Vec<C64> = grid.iter().map(|&w| l(w)).collect();
-    // gain crossovers
-    let mut crossings = vec![];
-    for k in 1..grid.len() {
-        let (a, b) = (vals[k - 1].norm() - 1.0, vals[k].norm() - 1.0);
-        if a.is_finite() && b.is_finite() && a * b <= 0.0 && a != b {
-            let (mut lo, mut hi) = (grid[k - 1].ln(), grid[k].ln());
-            let fa = a;
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                let fm = l(mid.exp()).norm() - 1.0;
-                if (fm > 0.0) == (fa > 0.0) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            crossings.push((0.5 * (lo + hi)).exp());
-        }
-    }
-    crossings.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * b.abs());
-    let (mut pm, mut wc) = (f64::INFINITY, f64::NAN);
-    for &w in &crossings {
-        let ph = wrap_deg(l(w).arg().to_degrees() + 180.0);
-        if ph < pm {
-            pm = ph;
-            wc = w;
-        }
-    }
-    // phase crossovers: Im L changes sign with Re L < 0
-    let (mut gm, mut wgm) = (f64::INFINITY, f64::NAN);
-    for k in 1..grid.len() {
-        let (a, b) = (vals[k - 1].im, vals[k].im);
-        if a * b <= 0.0 && a != b {
-            let (mut lo, mut hi) = (grid[k - 1].ln(), grid[k].ln());
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                let fm = l(mid.exp()).im;
-                if (fm > 0.0) == (a > 0.0) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            let w = (0.5 * (lo + hi)).exp();
-            let lv = l(w);
-            if lv.re < 0.0 && lv.norm() > 0.0 {
-                let g = 1.0 / lv.norm();
-                if g.ln().abs() < gm.ln().abs() {
-                    gm = g;
-                    wgm = w;
-                }
-            }
-        }
-    }
+    // Crossovers and margins: the one margin routine of cefas-lti on L = C G (every crossing, including
+    // w = 0; improper loops of an ideal derivative too).
+    let loop_tf = Tf::new(&poly::mul(&cn, plant.num()), &poly::mul(&cd, plant.den()))?;
+    let all = all_margins_tf(&loop_tf)?;
+    let min = all.minimum();
+    let crossings = all.pm_frequencies.clone();
+    let (pm, wc) = (min.phase_margin, min.pm_frequency);
+    let (gm, wgm) = (min.gain_margin, min.gm_frequency);
     // peak sensitivity, refined by golden section around the grid maximum
     let s = |w: f64| 1.0 / (l(w) + 1.0).norm();
     let mut kmax = 0;
@@ -384,6 +364,7 @@ pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
         open_loop_rhp_poles: p,
         encirclements: p as i64 - z as i64,
         gain_crossovers: crossings,
+        phase_margins: all.phase_margins,
         phase_margin: pm,
         crossover: wc,
         gain_margin: gm,
@@ -608,7 +589,9 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
             {
                 *fewest = Some(rep.clone());
             }
-            let ok = rep.stable && rep.phase_margin >= pm - 0.5 && (opts.crossover.is_some() || rep.ms <= opts.ms_max);
+            let ok = rep.stable
+                && worst_phase_margin(&rep) >= pm - 0.5
+                && (opts.crossover.is_some() || rep.ms <= opts.ms_max);
             if ok {
                 let sc = score(kind, &gains);
                 if best.as_ref().is_none_or(|b| sc > b.score) {
@@ -644,6 +627,42 @@ pub fn pidtune(plant: &Tf, kind: PidType, opts: &TuneOptions) -> Result<TuneResu
                         evaluate(w, &mut best, &mut fewest_rhp)?;
                     }
                 }
+            }
+        }
+    }
+    if best.is_none() {
+        if let Some(w) = opts.crossover {
+            // MATLAB's behaviour at a fixed crossover: when the target phase margin cannot be met, return the
+            // best design and say so. Lower the target degree by degree and keep the first target whose
+            // controllers close the loop stably with that margin at every crossover.
+            let mut t = pm.ceil() - 1.0;
+            while t >= 1.0 && best.is_none() {
+                for gains in controllers_at(plant, kind, w, t, opts) {
+                    examined += 1;
+                    let Ok(rep) = analyze_loop(plant, &gains) else {
+                        continue;
+                    };
+                    if rep.stable && worst_phase_margin(&rep) >= t - 0.5 {
+                        let sc = score(kind, &gains);
+                        if best.as_ref().is_none_or(|b| sc > b.score) {
+                            best = Some(Candidate {
+                                gains,
+                                w,
+                                report: rep,
+                                score: sc,
+                            });
+                        }
+                    }
+                }
+                t -= 1.0;
+            }
+            if let Some(b) = best.as_ref() {
+                notes.push(format!(
+                    "{TUNE_WARNING_PREFIX} the target phase margin {pm} deg cannot be met at the crossover {w:.4e}                      rad/s with a stabilizing {} controller; returning the best design found, phase margin {:.3}                      deg (smallest over the gain crossovers {:.3} deg)",
+                    kind.name(),
+                    b.report.phase_margin,
+                    worst_phase_margin(&b.report)
+                ));
             }
         }
     }

@@ -206,3 +206,57 @@ fn simc_from_the_half_rule() {
     // oscillatory plants are outside the half rule
     assert!(half_rule(&plant("tf71"), false).is_err());
 }
+
+fn pid_eval_fixture() -> Value {
+    serde_json::from_str(include_str!("data/pid_eval_margins.json")).unwrap()
+}
+
+/// `analyze_loop` takes its margins from the one margin routine of cefas-lti: on a filtered PD loop with two
+/// gain crossovers (tools/gen_lti_gaps.py) the phase margin is python-control's (the crossover of smallest
+/// |PM|, 101.4 deg at 13.3 rad/s), not the signed minimum of the wrapped margins (-124.9 deg at 0.579 rad/s,
+/// what the loop analysis reported before), and every crossover is listed with its margin.
+#[test]
+fn loop_margins_are_those_of_python_control() {
+    let fx = pid_eval_fixture();
+    let p = &fx["pid"];
+    let plant = Tf::new(&vecf(&p["plant_num"]), &vecf(&p["plant_den"])).unwrap();
+    let g = PidGains::new(
+        p["kp"].as_f64().unwrap(),
+        p["ki"].as_f64().unwrap(),
+        p["kd"].as_f64().unwrap(),
+        p["tf"].as_f64().unwrap(),
+    )
+    .unwrap();
+    let rep = analyze_loop(&plant, &g).unwrap();
+    let e = &p["entry"];
+    assert!(rep.stable);
+    assert!(rel(rep.phase_margin, e["min"]["pm"].as_f64().unwrap()) < 1e-6, "{rep:?}");
+    assert!(rel(rep.crossover, e["min"]["wpm"].as_f64().unwrap()) < 1e-6, "{rep:?}");
+    let (wpm, pm) = (vecf(&e["all"]["wpm"]), vecf(&e["all"]["pm"]));
+    assert_eq!(rep.gain_crossovers.len(), wpm.len());
+    for k in 0..wpm.len() {
+        assert!(rel(rep.gain_crossovers[k], wpm[k]) < 1e-6 && rel(rep.phase_margins[k], pm[k]) < 1e-6, "{rep:?}");
+    }
+    let signed = rep.phase_margins.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(rel(signed, p["signed_min_pm"].as_f64().unwrap()) < 1e-6);
+    assert!(rep.gain_margin.is_infinite());
+}
+
+/// At a fixed crossover where the target cannot be met (PI on 1/(s+1)^3 at 1 rad/s: the plant's phase is
+/// -135 deg, so a PI reaches at most 45 deg), the best design is returned with a warning carrying the margin
+/// achieved, as MATLAB does; the design meets every crossover with that margin.
+#[test]
+fn unmet_target_at_a_fixed_crossover_returns_the_best_design() {
+    let o = TuneOptions {
+        crossover: Some(1.0),
+        phase_margin: 60.0,
+        ..Default::default()
+    };
+    let r = pidtune(&plant("matlab_example"), PidType::PI, &o).unwrap();
+    let w = r.warnings();
+    assert_eq!(w.len(), 1, "{:?}", r.notes);
+    assert!(w[0].contains("cannot be met") && w[0].contains(&format!("{:.3}", r.report.phase_margin)), "{w:?}");
+    assert!(r.report.stable);
+    assert!(r.report.phase_margin < 45.0 && r.report.phase_margin > 40.0, "{:?}", r.report);
+    assert!(rel(r.report.crossover, 1.0) < 1e-6, "{:?}", r.report);
+}

@@ -157,6 +157,12 @@ pub fn eigvec_cond(a: &Mat) -> Result<f64> {
     Ok(if min > 0.0 { max / min } else { f64::INFINITY })
 }
 
+/// The scaled model of [`ssbal`] alone, without the eigenvector condition numbers (which cost two
+/// eigendecompositions): for callers that only want a well-scaled realization.
+pub fn ssbal_model(sys: &Ss) -> Result<Ss> {
+    apply_scaling(sys, &balance_abc(sys.a(), sys.b(), sys.c()))
+}
+
 /// Balances the state coordinates of a model (MATLAB `ssbal`): see the module documentation.
 pub fn ssbal(sys: &Ss) -> Result<ScaledSs> {
     let t = balance_abc(sys.a(), sys.b(), sys.c());

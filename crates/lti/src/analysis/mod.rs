@@ -16,11 +16,15 @@
 mod gram;
 mod norms;
 mod pbh;
+mod report;
+mod staircase;
 mod zeros;
 
 pub use gram::{balreal, balred, gram, hsvd, BalancedRealization, BalredResult, GramKind};
 pub use norms::{freq_eval, h2norm, hinfnorm, HinfNorm};
 pub use pbh::{pbh, pbh_with_tol, ModeTest, PbhReport, DEFAULT_PBH_TOL};
+pub use report::{analyze_model, AnalysisMethod, Computed, ModelAnalysis, Part};
+pub use staircase::{ctrb_staircase, obsv_staircase, HessenbergSs, StaircaseForm, DEFAULT_STAIRCASE_RTOL_FACTOR};
 pub use zeros::zeros;
 
 use crate::error::{LtiError, Result};

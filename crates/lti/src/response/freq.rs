@@ -111,11 +111,30 @@ pub fn eval_ss(sys: &Ss, s: C64) -> Vec<C64> {
     out
 }
 
-/// Frequency response of a state-space model at the frequencies `w` (rad/s, `>= 0`).
+/// From this many states on, [`freqresp`] evaluates in orthogonal Hessenberg coordinates
+/// ([`crate::analysis::HessenbergSs`], Laub 1981): `O(n^2)` per frequency after one `O(n^3)` reduction.
+pub const FREQRESP_HESSENBERG_MIN_STATES: usize = 40;
+
+/// Frequency response of a state-space model at the frequencies `w` (rad/s, `>= 0`). A frequency at a pole
+/// gives `inf + NaN j` in the affected entries.
 pub fn freqresp(sys: &Ss, w: &[f64]) -> Result<FreqResponse> {
     check_w(w)?;
     let (n, m, p) = (sys.n_states(), sys.n_inputs(), sys.n_outputs());
     let mut h = vec![vec![vec![C64::new(0.0, 0.0); w.len()]; m]; p];
+    if n >= FREQRESP_HESSENBERG_MIN_STATES {
+        let hs = crate::analysis::HessenbergSs::new(sys);
+        for (k, &wk) in w.iter().enumerate() {
+            let out = hs
+                .eval(eval_point(sys.domain(), wk))
+                .unwrap_or_else(|| vec![C64::new(f64::INFINITY, f64::NAN); p * m]);
+            for i in 0..p {
+                for j in 0..m {
+                    h[i][j][k] = out[i * m + j];
+                }
+            }
+        }
+        return Ok(FreqResponse { w: w.to_vec(), h });
+    }
     let mut mb = vec![C64::new(0.0, 0.0); n * n];
     let mut rb = vec![C64::new(0.0, 0.0); n * m];
     let mut out = vec![C64::new(0.0, 0.0); p * m];
@@ -137,17 +156,29 @@ pub fn freqresp_tf(tf: &Tf, w: &[f64]) -> Result<Vec<C64>> {
 }
 
 /// Unwraps a phase sequence in degrees so that successive differences lie in `(-180, 180]` (as `numpy.unwrap`).
+///
+/// Non-finite entries (the phase at a pole or zero exactly on the grid, or of a response that overflowed)
+/// stay NaN and are skipped: every other point is unwrapped against the last finite one before it, so one
+/// bad point does not turn the rest of the curve into NaN.
 pub fn unwrap_deg(phase: &mut [f64]) {
     let mut offset = 0.0;
-    for k in 1..phase.len() {
-        let raw_prev = phase[k - 1] - offset;
-        let d = phase[k] - raw_prev;
-        let mut dd = (d + 180.0).rem_euclid(360.0) - 180.0;
-        if dd == -180.0 && d > 0.0 {
-            dd = 180.0;
+    let mut prev_raw: Option<f64> = None;
+    for p in phase.iter_mut() {
+        if !p.is_finite() {
+            *p = f64::NAN;
+            continue;
         }
-        offset += dd - d;
-        phase[k] += offset;
+        let raw = *p;
+        if let Some(pr) = prev_raw {
+            let d = raw - pr;
+            let mut dd = (d + 180.0).rem_euclid(360.0) - 180.0;
+            if dd == -180.0 && d > 0.0 {
+                dd = 180.0;
+            }
+            offset += dd - d;
+        }
+        prev_raw = Some(raw);
+        *p = raw + offset;
     }
 }
 
@@ -271,12 +302,175 @@ pub fn default_frequencies_tf(tf: &Tf) -> Result<Vec<f64>> {
 pub fn default_frequencies(sys: &Ss) -> Result<Vec<f64>> {
     let mut roots = sys.poles()?;
     if sys.is_siso() && sys.n_states() > 0 {
-        if let Ok(tf) = crate::convert::ss2tf(sys) {
+        if sys.n_states() >= FREQRESP_HESSENBERG_MIN_STATES {
+            // Invariant zeros: the numerator of a transfer function of this order is meaningless.
+            roots.extend(crate::analysis::zeros(sys).unwrap_or_default());
+        } else if let Ok(tf) = crate::convert::ss2tf(sys) {
             roots.extend(tf.zeros().unwrap_or_default());
         }
     }
     let (lo, hi) = feature_decades(&features(&roots, sys.domain()), sys.domain());
     Ok(logspace(lo, hi, 1000))
+}
+
+/// Options of [`auto_frequency_grid`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoGridOptions {
+    /// Base density, logarithmically spaced points per decade (default 60).
+    pub per_decade: usize,
+    /// For a Nyquist plot: extend the upper end until the largest `|H|` has fallen below
+    /// `origin_fraction` times its peak on the grid, i.e. the curve has reached the origin (default false:
+    /// the Bode range of [`feature_decades`]).
+    pub nyquist: bool,
+    /// See [`AutoGridOptions::nyquist`] (default `1e-3`).
+    pub origin_fraction: f64,
+    /// Largest relative change `|H(w_{k+1}) - H(w_k)| / max(|H(w_k)|, |H(w_{k+1})|)` between neighbours after
+    /// refinement (default 0.05), and 10 degrees of phase.
+    pub max_step: f64,
+    /// Upper bound on the number of points (default 20000).
+    pub max_points: usize,
+}
+
+impl Default for AutoGridOptions {
+    fn default() -> Self {
+        AutoGridOptions {
+            per_decade: 60,
+            nyquist: false,
+            origin_fraction: 1e-3,
+            max_step: 0.05,
+            max_points: 20000,
+        }
+    }
+}
+
+/// An adaptive frequency grid for Bode and Nyquist plots of a state-space model (largest channel entry).
+///
+/// 1. The range: the decades of the poles and invariant zeros (one beyond each side, [`feature_decades`]);
+///    for `nyquist`, extended upwards decade by decade (up to 12) until `max_ij |H_ij|` is below
+///    `origin_fraction` of its peak (the curve has reached the origin; a biproper model never does, so the
+///    extension stops once `|H|` no longer changes by 0.1 % per decade).
+/// 2. `per_decade` log-spaced points plus, around every pole or zero with damping `zeta < 0.3` and natural
+///    frequency `w_n`, the points `w_n exp(0.2 zeta k)`, `|k| <= 30` (spacing proportional to the resonance
+///    width `zeta w_n`, so the peak `1/(2 zeta)` of a resonance is met within 1 %).
+/// 3. Refinement: every interval where the response moves by more than `max_step` relative (or 10 degrees of
+///    phase), or where `|H| - 1` or `Im H` changes sign (a gain or phase crossing), is bisected
+///    geometrically, at most 8 times and up to `max_points` points.
+///
+/// In discrete time the grid ends at the Nyquist frequency `pi/T`. Frequencies where `H` is not finite (a
+/// pole on the imaginary axis) are left out.
+pub fn auto_frequency_grid(sys: &Ss, opts: &AutoGridOptions) -> Result<Vec<f64>> {
+    let mut roots = sys.poles()?;
+    if sys.n_states() > 0 {
+        roots.extend(crate::analysis::zeros(sys).unwrap_or_default());
+    }
+    let hs = crate::analysis::HessenbergSs::new(sys);
+    let dom = sys.domain();
+    let eval = move |w: f64| -> C64 {
+        match hs.eval(eval_point(dom, w)) {
+            Some(v) => v
+                .into_iter()
+                .fold(C64::new(0.0, 0.0), |a, z| if z.norm() > a.norm() || !z.re.is_finite() { z } else { a }),
+            None => C64::new(f64::INFINITY, f64::NAN),
+        }
+    };
+    adaptive_grid(&eval, &features(&roots, dom), dom, opts)
+}
+
+/// [`auto_frequency_grid`] of a transfer function (poles and zeros from its polynomials; evaluation by
+/// Horner's rule).
+pub fn auto_frequency_grid_tf(tf: &Tf, opts: &AutoGridOptions) -> Result<Vec<f64>> {
+    let mut roots = tf.poles()?;
+    roots.extend(tf.zeros()?);
+    adaptive_grid(&|w| tf.freq_eval(w), &features(&roots, tf.domain()), tf.domain(), opts)
+}
+
+fn adaptive_grid(
+    eval: &dyn Fn(f64) -> C64,
+    feat: &[(f64, f64)],
+    dom: Domain,
+    opts: &AutoGridOptions,
+) -> Result<Vec<f64>> {
+    if opts.per_decade < 2 || opts.max_points < 10 {
+        return Err(LtiError::invalid(
+            "grid options",
+            format!(
+                "need per_decade >= 2 and max_points >= 10, got {} and {}",
+                opts.per_decade, opts.max_points
+            ),
+        ));
+    }
+    if !(opts.max_step.is_finite() && opts.max_step > 0.0) || !(opts.origin_fraction.is_finite() && opts.origin_fraction > 0.0) {
+        return Err(LtiError::invalid(
+            "grid options",
+            format!(
+                "max_step and origin_fraction must be positive, got {} and {}",
+                opts.max_step, opts.origin_fraction
+            ),
+        ));
+    }
+    let (lo, mut hi) = feature_decades(feat, dom);
+    let nyq = dom.ts().map(|ts| std::f64::consts::PI / ts);
+    if opts.nyquist && nyq.is_none() {
+        let mut peak = 0.0f64;
+        for w in logspace(lo, hi, ((hi - lo) * 20.0) as usize + 2) {
+            let v = eval(w).norm();
+            if v.is_finite() {
+                peak = peak.max(v);
+            }
+        }
+        for _ in 0..12 {
+            let top = eval(10f64.powf(hi)).norm();
+            let below = eval(10f64.powf(hi - 1.0)).norm();
+            if !top.is_finite() || top <= opts.origin_fraction * peak || (top - below).abs() <= 1e-3 * top {
+                break;
+            }
+            hi += 1.0;
+        }
+    }
+    let mut w = dense_frequencies(feat, lo, hi, opts.per_decade);
+    if let Some(nq) = nyq {
+        w.retain(|x| *x < nq * (1.0 - 1e-12));
+        w.push(nq);
+    }
+    let mut h: Vec<C64> = w.iter().map(|&x| eval(x)).collect();
+    let needs = |a: C64, b: C64| -> bool {
+        if !(a.re.is_finite() && a.im.is_finite() && b.re.is_finite() && b.im.is_finite()) {
+            return false;
+        }
+        let scale = a.norm().max(b.norm());
+        let moved = (b - a).norm() > opts.max_step * scale;
+        let dphi = (b * a.conj()).arg().abs().to_degrees();
+        let crossing = (a.norm() - 1.0) * (b.norm() - 1.0) < 0.0 || (a.im * b.im < 0.0 && a.re + b.re < 0.0);
+        moved || dphi > 10.0 || crossing
+    };
+    for _ in 0..8 {
+        let mut nw = Vec::with_capacity(w.len() * 2);
+        let mut nh = Vec::with_capacity(w.len() * 2);
+        let mut added = 0usize;
+        for k in 0..w.len() {
+            nw.push(w[k]);
+            nh.push(h[k]);
+            if k + 1 < w.len() && w.len() + added < opts.max_points && needs(h[k], h[k + 1]) {
+                let mid = (w[k] * w[k + 1]).sqrt();
+                if mid > w[k] && mid < w[k + 1] {
+                    nw.push(mid);
+                    nh.push(eval(mid));
+                    added += 1;
+                }
+            }
+        }
+        w = nw;
+        h = nh;
+        if added == 0 {
+            break;
+        }
+    }
+    Ok(w
+        .into_iter()
+        .zip(h)
+        .filter(|(_, z)| z.re.is_finite() && z.im.is_finite())
+        .map(|(x, _)| x)
+        .collect())
 }
 
 /// A dense, sorted grid over `[10^lo, 10^hi]`: `per_decade` log-spaced points plus clusters around each

@@ -39,6 +39,22 @@ use crate::response::freq::{dense_frequencies, eval_point, eval_ss, feature_deca
 use crate::response::scalar::{brent_root, golden_max};
 use crate::{Domain, Ss, Tf, C64};
 
+/// Transfer functions of a higher degree than this get their margins by the frequency-grid method on a
+/// balanced state-space realization instead of the polynomial method: the squared polynomials of degree
+/// `2 n` in `w^2` lose every significant digit long before `n` reaches the hundreds.
+pub const POLY_MARGIN_MAX_DEGREE: usize = 30;
+
+/// Which method found the crossings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarginMethod {
+    /// Roots of polynomials in `w^2` (python-control's method for continuous transfer functions), each
+    /// refined on `L(jw)`.
+    Polynomial,
+    /// Sign changes on a dense frequency grid refined by Brent's method (state-space loops, discrete loops,
+    /// and transfer functions above [`POLY_MARGIN_MAX_DEGREE`]).
+    FrequencyGrid,
+}
+
 /// The minimum margins (MATLAB `margin`, python-control `stability_margins(returnall=False)`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Margins {
@@ -54,6 +70,8 @@ pub struct Margins {
     pub stability_margin: f64,
     /// Frequency of `stability_margin`; NaN if none.
     pub sm_frequency: f64,
+    /// The method that found the crossings.
+    pub method: MarginMethod,
 }
 
 /// All crossings (MATLAB `allmargin`, python-control `stability_margins(returnall=True)`), each list sorted by
@@ -74,6 +92,8 @@ pub struct AllMargins {
     pub sm_frequencies: Vec<f64>,
     /// Whether the unity negative feedback loop around `L` is stable.
     pub closed_loop_stable: bool,
+    /// The method that found the crossings.
+    pub method: MarginMethod,
 }
 
 impl AllMargins {
@@ -86,6 +106,7 @@ impl AllMargins {
             pm_frequency: f64::NAN,
             stability_margin: f64::INFINITY,
             sm_frequency: f64::NAN,
+            method: self.method,
         };
         if self.gain_margins.iter().any(|g| g.is_finite()) {
             let mut best = f64::INFINITY;
@@ -194,12 +215,18 @@ impl Loop<'_> {
         }
         let mut w = dense_frequencies(self.features(), lo, hi, 400);
         if let Domain::Discrete { ts } = self.domain {
+            // The grid ends exactly at the Nyquist frequency, where L is real: a phase crossover there (L(-1) < 0)
+            // is a crossing of the closed Nyquist curve.
             let nyq = std::f64::consts::PI / ts;
-            w.retain(|x| *x < nyq);
+            w.retain(|x| *x < nyq * (1.0 - 1e-12));
+            w.push(nyq);
         }
         w
     }
 }
+
+/// Number of states from which state-space loops are evaluated in Hessenberg form.
+const HESSENBERG_MIN_STATES: usize = 40;
 
 fn tol_w(w: f64) -> f64 {
     1e-14 * w.abs().max(1e-300)
@@ -225,11 +252,19 @@ fn margins_with_dc_crossing(lp: &Loop) -> AllMargins {
         stability_margins: vec![],
         sm_frequencies: vec![],
         closed_loop_stable: lp.closed_loop_stable,
+        method: MarginMethod::FrequencyGrid,
     };
     let l0 = (lp.eval)(0.0);
     if l0.re.is_finite() && l0.im.is_finite() && l0.re <= 0.0 && l0.im.abs() <= 1e-12 * l0.norm().max(1e-300) {
         out.gm_frequencies.push(0.0);
         out.gain_margins.push(1.0 / l0.norm());
+    }
+    // A gain crossover at w = 0: |L(0)| = 1 (to 1e-10), where the polynomial roots (x = w^2 = 0) and the grid
+    // (which starts above 0) would not see it.
+    if l0.re.is_finite() && l0.im.is_finite() && (l0.norm() - 1.0).abs() <= 1e-10 {
+        out.pm_frequencies.push(0.0);
+        out.phase_margins
+            .push(l0.im.atan2(l0.re).to_degrees().rem_euclid(360.0) - 180.0);
     }
     out
 }
@@ -309,7 +344,8 @@ fn all_margins_grid(lp: &Loop) -> AllMargins {
     if let Domain::Discrete { ts } = lp.domain {
         let wn = std::f64::consts::PI / ts;
         let dn = ((lp.eval)(wn) + C64::new(1.0, 0.0)).norm();
-        if let Some(&dl) = d.last() {
+        // The last grid point is the Nyquist frequency itself; compare with the one before.
+        if let Some(&dl) = d.len().checked_sub(2).and_then(|k| d.get(k)) {
             if dn < dl && dn.is_finite() {
                 out.sm_frequencies.push(wn);
                 out.stability_margins.push(dn);
@@ -490,6 +526,7 @@ fn all_margins_polynomial(lp: &Loop, n: &[f64], d: &[f64]) -> Option<AllMargins>
     dedup_sorted(&mut out.gm_frequencies, &mut out.gain_margins);
     dedup_sorted(&mut out.pm_frequencies, &mut out.phase_margins);
     dedup_sorted(&mut out.sm_frequencies, &mut out.stability_margins);
+    out.method = MarginMethod::Polynomial;
     Some(out)
 }
 
@@ -561,6 +598,13 @@ fn sup_loop(lp: &Loop, g: &dyn Fn(C64) -> f64) -> (f64, f64) {
 /// matrices* II, ch. XV.) A coefficient that is zero or of the other sign than the leading one already
 /// means instability.
 fn routh_hurwitz(p: &[f64]) -> Option<bool> {
+    routh_hurwitz_decision(p)
+}
+
+/// Routh-Hurwitz stability of a real polynomial (descending coefficients): `Some(true)` when every root has a
+/// negative real part, `Some(false)` when some has not, `None` when a pivot of the Routh array is within `1e-8`
+/// (relative to its row) of zero, so that rounding could flip the count (then compute roots).
+pub fn routh_hurwitz_decision(p: &[f64]) -> Option<bool> {
     let p = poly::trim(p);
     let lead = p[0];
     if lead == 0.0 {
@@ -603,11 +647,6 @@ fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
         roots.extend(l.zeros().unwrap_or_default());
         features(&roots, l.domain())
     });
-    if !l.is_proper() {
-        return Err(LtiError::Unsupported(
-            "margins of an improper loop transfer function".into(),
-        ));
-    }
     let cl = poly::add(l.den(), l.num());
     // Stability needs the sign of each real part: polish only the roots near the stability boundary.
     let closed_loop_stable = match (l.domain(), routh_hurwitz(&cl)) {
@@ -624,7 +663,15 @@ fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
     };
     let l_inf = if l.domain().is_continuous() {
         let r = l.relative_degree();
-        Some(C64::new(if r == 0 { l.num()[0] / l.den()[0] } else { 0.0 }, 0.0))
+        // An improper loop grows without bound (S -> 0, T -> 1): a huge finite value stands for the limit.
+        Some(C64::new(
+            match r {
+                0 => l.num()[0] / l.den()[0],
+                r if r < 0 => 1e150 * (l.num()[0] / l.den()[0]).signum(),
+                _ => 0.0,
+            },
+            0.0,
+        ))
     } else {
         None
     };
@@ -653,9 +700,9 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
     }
     let mut roots = l.poles()?;
     if l.n_states() > 0 {
-        if let Ok(tf) = crate::convert::ss2tf(l) {
-            roots.extend(tf.zeros().unwrap_or_default());
-        }
+        // Invariant zeros of the pencil, not the roots of the transfer function's numerator (whose coefficients
+        // carry no information for a few hundred states).
+        roots.extend(crate::analysis::zeros(l).unwrap_or_default());
     }
     let feat = features(&roots, l.domain());
     // Closed loop A - B C / (1 + D).
@@ -671,8 +718,20 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
         .iter()
         .all(|&p| l.domain().is_stable_pole(p));
     let dom = l.domain();
+    // From HESSENBERG_MIN_STATES states on, the loop is evaluated in Hessenberg coordinates: O(n^2) per
+    // frequency instead of O(n^3).
+    let eval: Box<dyn Fn(f64) -> C64 + '_> = if l.n_states() >= HESSENBERG_MIN_STATES {
+        let h = crate::analysis::HessenbergSs::new(l);
+        Box::new(move |w| {
+            h.eval(eval_point(dom, w))
+                .map(|v| v[0])
+                .unwrap_or(C64::new(f64::INFINITY, f64::NAN))
+        })
+    } else {
+        Box::new(move |w| eval_ss(l, eval_point(dom, w))[0])
+    };
     Ok(Loop {
-        eval: Box::new(move |w| eval_ss(l, eval_point(dom, w))[0]),
+        eval,
         feat: std::cell::OnceCell::from(feat),
         feat_init: Box::new(Vec::new),
         domain: dom,
@@ -686,9 +745,20 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
     })
 }
 
-/// All margins of a SISO loop transfer function.
+/// All margins of a SISO loop transfer function: the polynomial method up to degree
+/// [`POLY_MARGIN_MAX_DEGREE`], the grid method on the balanced state-space realization above it (proper
+/// loops; an improper loop of higher degree stays on the grid of its own evaluation). The method used is
+/// [`AllMargins::method`].
 pub fn all_margins_tf(l: &Tf) -> Result<AllMargins> {
-    Ok(all_margins_loop(&loop_from_tf(l)?))
+    if l.order() > POLY_MARGIN_MAX_DEGREE && l.is_proper() {
+        let ss = crate::balance::ssbal_model(&crate::convert::tf2ss(l)?)?;
+        return all_margins(&ss);
+    }
+    let lp = loop_from_tf(l)?;
+    if l.order() > POLY_MARGIN_MAX_DEGREE {
+        return Ok(all_margins_grid(&lp));
+    }
+    Ok(all_margins_loop(&lp))
 }
 
 /// The minimum margins of a SISO loop transfer function.

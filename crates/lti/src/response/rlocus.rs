@@ -265,3 +265,66 @@ pub fn pzmap(sys: &Ss) -> Result<PzMap> {
         zeros,
     })
 }
+
+/// A rectangular window of the complex plane for a root-locus or pole-zero plot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotWindow {
+    /// Smallest real part shown.
+    pub re_min: f64,
+    /// Largest real part shown.
+    pub re_max: f64,
+    /// Smallest imaginary part shown.
+    pub im_min: f64,
+    /// Largest imaginary part shown.
+    pub im_max: f64,
+}
+
+impl PlotWindow {
+    /// Whether `z` lies inside the window (boundary included).
+    pub fn contains(&self, z: C64) -> bool {
+        z.re >= self.re_min && z.re <= self.re_max && z.im >= self.im_min && z.im <= self.im_max
+    }
+}
+
+/// The axis window of a root locus: the bounding box of every finite open-loop pole and zero, and of the
+/// finite breakaway points, widened by 20 % of its size on each side (at least `0.2` times the largest root
+/// modulus, or 1 when every root is at the origin), so that each pole and zero is inside with a margin;
+/// symmetric about the real axis, and always containing a part of the imaginary axis (`re_max >= 0.1 * span`).
+/// Non-finite entries (roots gone to infinity) are ignored.
+pub fn rlocus_window(locus: &RootLocus) -> PlotWindow {
+    let pts: Vec<C64> = locus
+        .poles
+        .iter()
+        .chain(&locus.zeros)
+        .copied()
+        .chain(locus.breakaway.iter().map(|b| b.1))
+        .filter(|z| z.re.is_finite() && z.im.is_finite())
+        .collect();
+    window_around(&pts)
+}
+
+/// [`rlocus_window`] from the open-loop poles and zeros of a loop transfer function directly.
+pub fn rlocus_window_tf(l: &Tf) -> Result<PlotWindow> {
+    let mut pts = l.poles()?;
+    pts.extend(l.zeros()?);
+    pts.retain(|z| z.re.is_finite() && z.im.is_finite());
+    Ok(window_around(&pts))
+}
+
+fn window_around(pts: &[C64]) -> PlotWindow {
+    let big = pts.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
+    let (mut r0, mut r1, mut i1) = (0.0f64, 0.0f64, 0.0f64);
+    for z in pts {
+        r0 = r0.min(z.re);
+        r1 = r1.max(z.re);
+        i1 = i1.max(z.im.abs());
+    }
+    let span = (r1 - r0).max(2.0 * i1).max(if big > 0.0 { big } else { 1.0 });
+    let pad = 0.2 * span;
+    PlotWindow {
+        re_min: r0 - pad,
+        re_max: (r1 + pad).max(0.1 * span),
+        im_min: -(i1 + pad),
+        im_max: i1 + pad,
+    }
+}

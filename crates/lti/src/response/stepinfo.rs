@@ -289,16 +289,31 @@ fn dc_matrix(sys: &Ss) -> Result<linalg::Mat> {
     Ok(sys.d() + &(sys.c() * &x))
 }
 
+/// From this many states on, the response between samples is interpolated by cubic Hermite polynomials
+/// (values and exact derivatives `y' = C (A x + B u)` at the samples, error `O(h^4)`) instead of an exact
+/// matrix exponential per evaluation.
+const HERMITE_MIN_STATES: usize = 40;
+
 /// [`StepInfo`] of every channel of a model, `out[i][j]` for output `i`, input `j` (MATLAB `stepinfo(sys)`).
 pub fn stepinfo(sys: &Ss, opts: &StepInfoOptions) -> Result<Vec<Vec<StepInfo>>> {
+    stepinfo_known_stability(sys, opts, None)
+}
+
+/// [`stepinfo`] with the stability decision supplied by the caller (`Some`) or computed from the poles of
+/// `A` (`None`): a caller that knows it better (a Routh-Hurwitz test on the coefficients of a transfer
+/// function whose multiple poles the eigenvalues scatter, e.g. `1/(s+1)^60`) passes it.
+pub fn stepinfo_known_stability(sys: &Ss, opts: &StepInfoOptions, known_stable: Option<bool>) -> Result<Vec<Vec<StepInfo>>> {
     opts.validate()?;
     let (p, m, n) = (sys.n_outputs(), sys.n_inputs(), sys.n_states());
     // Stable with a margin: a rigid-body pole computed as -1e-13 is an integrator, not a stable mode.
     let anorm = linalg::norm1(sys.a());
-    let stable = sys.poles()?.iter().all(|&z| match sys.ts() {
-        None => z.re < -1e-12 * anorm.max(1e-300),
-        Some(_) => z.norm() < 1.0 - 1e-12,
-    });
+    let stable = match known_stable {
+        Some(s) => s,
+        None => sys.poles()?.iter().all(|&z| match sys.ts() {
+            None => z.re < -1e-12 * anorm.max(1e-300),
+            Some(_) => z.norm() < 1.0 - 1e-12,
+        }),
+    };
     if !stable {
         return Ok(vec![vec![StepInfo::nan(); m]; p]);
     }
@@ -345,6 +360,35 @@ pub fn stepinfo(sys: &Ss, opts: &StepInfoOptions) -> Result<Vec<Vec<StepInfo>>> 
             let dij = sys.d()[(i, j)];
             let info = match sys.ts() {
                 Some(_) => stepinfo_data(&t, y, yf[(i, j)], 0.0, opts)?,
+                None if n >= HERMITE_MIN_STATES => {
+                    // dy/dt at the samples: C (A x_k + B e_j).
+                    let ax: Vec<f64> = (0..t.len())
+                        .map(|k| {
+                            let mut s = 0.0;
+                            for r in 0..n {
+                                let mut v = sys.b()[(r, j)];
+                                for l in 0..n {
+                                    v += sys.a()[(r, l)] * xs[l][j][k];
+                                }
+                                s += ci[r] * v;
+                            }
+                            s
+                        })
+                        .collect();
+                    let mut hermite = |k: usize, tt: f64| -> f64 {
+                        if k + 1 >= t.len() {
+                            return y[t.len() - 1];
+                        }
+                        let h = t[k + 1] - t[k];
+                        let u = (tt - t[k]) / h;
+                        let (u2, u3) = (u * u, u * u * u);
+                        (2.0 * u3 - 3.0 * u2 + 1.0) * y[k]
+                            + (u3 - 2.0 * u2 + u) * h * ax[k]
+                            + (-2.0 * u3 + 3.0 * u2) * y[k + 1]
+                            + (u3 - u2) * h * ax[k + 1]
+                    };
+                    characteristics(&t, y, yf[(i, j)], 0.0, opts, &mut hermite)
+                }
                 None => {
                     let mut exact = |k: usize, tt: f64| -> f64 {
                         let tau = tt - t[k];
@@ -379,7 +423,18 @@ pub fn stepinfo(sys: &Ss, opts: &StepInfoOptions) -> Result<Vec<Vec<StepInfo>>> 
 }
 
 /// [`stepinfo`] of a transfer function.
+///
+/// The realization is state-scaled ([`crate::balance::ssbal`], exact) before it is simulated, and the
+/// stability of a continuous transfer function is decided by the Routh-Hurwitz test on its denominator where
+/// that test is conclusive: the eigenvalues of a companion matrix scatter multiple poles by `eps^(1/k)`
+/// (for `1/(s+1)^60` by about 0.5, some into the right half-plane) while the coefficients are stable.
 pub fn stepinfo_tf(tf: &Tf, opts: &StepInfoOptions) -> Result<StepInfo> {
     let ss = crate::convert::tf2ss(tf)?;
-    Ok(stepinfo(&ss, opts)?[0][0])
+    let ss = crate::balance::ssbal_model(&ss)?;
+    let known = if tf.domain().is_continuous() {
+        crate::response::margins::routh_hurwitz_decision(tf.den())
+    } else {
+        None
+    };
+    Ok(stepinfo_known_stability(&ss, opts, known)?[0][0])
 }

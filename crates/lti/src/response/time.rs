@@ -59,6 +59,55 @@ pub struct TimeResponse {
     pub y: Vec<Vec<f64>>,
     /// States, `x[i][k]`, when requested.
     pub x: Option<Vec<Vec<f64>>>,
+    /// Where the response first overflowed to a non-finite value (an unstable model simulated too long);
+    /// `None` when every sample is finite.
+    pub divergence: Option<Divergence>,
+}
+
+/// Where a simulated response left the floating-point range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Divergence {
+    /// Output index.
+    pub output: usize,
+    /// Input index (0 for [`lsim`] and [`initial`]).
+    pub input: usize,
+    /// Index of the first non-finite sample.
+    pub index: usize,
+    /// Its time `t[index]`.
+    pub time: f64,
+    /// The last finite value of that channel before it (0 if none).
+    pub last_finite: f64,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the response diverged: output {} (input {}) overflowed at t = {} (sample {}), last finite value {:e}",
+            self.output, self.input, self.time, self.index, self.last_finite
+        )
+    }
+}
+
+/// The earliest divergence over channels `y[i][j][k]` (earliest sample, then lowest output, input).
+fn first_divergence(t: &[f64], y: &[Vec<Vec<f64>>]) -> Option<Divergence> {
+    let mut best: Option<Divergence> = None;
+    for (i, row) in y.iter().enumerate() {
+        for (j, ch) in row.iter().enumerate() {
+            if let Some(k) = ch.iter().position(|v| !v.is_finite()) {
+                if best.is_none_or(|b| k < b.index) {
+                    best = Some(Divergence {
+                        output: i,
+                        input: j,
+                        index: k,
+                        time: t.get(k).copied().unwrap_or(f64::NAN),
+                        last_finite: if k > 0 { ch[k - 1] } else { 0.0 },
+                    });
+                }
+            }
+        }
+    }
+    best
 }
 
 /// Responses per input channel (from [`step`] and [`impulse`]).
@@ -70,6 +119,8 @@ pub struct ChannelResponse {
     pub y: Vec<Vec<Vec<f64>>>,
     /// States, `x[i][j][k]`, when requested.
     pub x: Option<Vec<Vec<Vec<f64>>>>,
+    /// Where the response first overflowed (see [`Divergence`]); `None` when every sample is finite.
+    pub divergence: Option<Divergence>,
 }
 
 impl ChannelResponse {
@@ -406,10 +457,12 @@ pub fn step(sys: &Ss, t: &[f64], return_x: bool) -> Result<ChannelResponse> {
             }
         }
     }
+    let divergence = first_divergence(t, &y);
     Ok(ChannelResponse {
         t: t.to_vec(),
         y,
         x: xs,
+        divergence,
     })
 }
 
@@ -456,10 +509,12 @@ pub fn impulse(sys: &Ss, t: &[f64], return_x: bool) -> Result<ChannelResponse> {
             }
         }
     }
+    let divergence = first_divergence(t, &y);
     Ok(ChannelResponse {
         t: t.to_vec(),
         y,
         x: xs,
+        divergence,
     })
 }
 
@@ -508,10 +563,17 @@ pub fn lsim(
     let mut xs = if return_x { Some(vec![vec![0.0; nt]; n]) } else { None };
     let uf = |k: usize, j: usize| u[j][k];
     eng.run(t, &x0v, &uf, &mut y, xs.as_deref_mut())?;
+    let divergence = first_divergence(t, std::slice::from_ref(&y))
+        .map(|d| Divergence {
+            input: 0,
+            output: d.input,
+            ..d
+        });
     Ok(TimeResponse {
         t: t.to_vec(),
         y,
         x: xs,
+        divergence,
     })
 }
 
@@ -527,6 +589,7 @@ pub fn step_tf(tf: &Tf, t: &[f64]) -> Result<TimeResponse> {
             .and_then(|v| v.into_iter().next())
             .unwrap_or_default()],
         x: None,
+        divergence: r.divergence,
     })
 }
 
@@ -542,6 +605,7 @@ pub fn impulse_tf(tf: &Tf, t: &[f64]) -> Result<TimeResponse> {
             .and_then(|v| v.into_iter().next())
             .unwrap_or_default()],
         x: None,
+        divergence: r.divergence,
     })
 }
 
