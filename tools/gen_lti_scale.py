@@ -12,18 +12,21 @@ Per model:
   poles       numpy.linalg.eigvals(A) (control.poles)
   zeros       control.zeros (generalized eigenvalues of the Rosenbrock pencil, scipy)
   dcgain      control.dcgain
-  margins     gain/phase/stability margins by an independent numpy/scipy frequency-grid method: G(jw) by
-              numpy.linalg.solve on (jw I - A) at 4000 log-spaced points over the decades of the poles and zeros
+  margins     gain/phase/stability margins by an independent numpy/scipy frequency-grid method: G(jw) from
+              the eigendecomposition of A (modal sum, checked against numpy.linalg.solve on (jw I - A) at 40
+              frequencies: "modal_deviation") at 4000 log-spaced points over the decades of the poles and zeros
               (+-2 decades) plus 2000 points clustered around every lightly damped pole, sign changes refined by
               scipy.optimize.brentq, the minimum margins chosen as control.stability_margins does
               (smallest |log GM|, smallest |PM|, smallest |1 + L| minimum)
   margins_ct  control.stability_margins(sys) for n <= 50 (it converts to a transfer function, whose
               coefficients are meaningless for more states), for comparison only
   step_info   control.step_info(sys) (RiseTime, SettlingTime, Overshoot, Peak, PeakTime)
-  pbh         per eigenvalue the PBH margins sigma_min([A - lambda I, B]) / ||[A, B]||_2 and
+  pbh         (n <= 100, "svd") per eigenvalue the PBH margins sigma_min([A - lambda I, B]) / ||[A, B]||_2 and
               sigma_min([A - lambda I; C]) / ||[A; C]||_2 (numpy SVD): their minima, the number of modes below
               1e-10 (uncontrollable / unobservable: control.rss zeroes each modal entry of B and C with
-              probability 0.2, so its models are often not minimal) and the smallest margin above 1e-10
+              probability 0.2, so its models are often not minimal) and the smallest margin above 1e-10;
+              (n > 100, "modal") the modal test |w_i^H b| / (||w_i|| ||b||), |c v_i| / (||c|| ||v_i||) with the
+              eigenvectors of numpy.linalg.eig, modes below 1e-10 counted
 
 Also one transfer function with a degree-500 denominator ("tf500"): num = [1], den = numpy.poly of the poles
 of the 500-state model (a stable polynomial of degree 500 with coefficients up to ~1e150); references
@@ -83,6 +86,21 @@ def geval(A, B, C, D, w):
     return (C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D)[0, 0]
 
 
+class Modal:
+    """G(jw) = sum_i r_i / (jw - lambda_i) + d from the eigendecomposition A = V diag(lambda) V^-1
+    (r_i = (C v_i)(V^-1 B)_i): O(n) per frequency. Checked against numpy.linalg.solve at 40 frequencies; the
+    largest relative deviation is stored with the fixture."""
+
+    def __init__(self, A, B, C, D):
+        lam, V = np.linalg.eig(A)
+        self.lam = lam
+        self.r = (C @ V)[0, :] * np.linalg.solve(V, B)[:, 0]
+        self.d = D[0, 0]
+
+    def __call__(self, w):
+        return np.sum(self.r / (1j * w - self.lam)) + self.d
+
+
 def grid_margins(A, B, C, D, poles, zeros):
     feats = [abs(z) for z in list(poles) + list(zeros) if abs(z) > 1e-12 and np.isfinite(z)]
     lo, hi = np.log10(min(feats)) - 2, np.log10(max(feats)) + 2
@@ -93,8 +111,10 @@ def grid_margins(A, B, C, D, poles, zeros):
         if zeta < 0.3 and abs(np.imag(p)) > 0:
             w += list(wn * np.exp(0.2 * zeta * np.arange(-40, 41)))
     w = np.unique(np.array([x for x in w if 10**lo <= x <= 10**hi]))
-    g = np.array([geval(A, B, C, D, x) for x in w])
-    L = lambda x: geval(A, B, C, D, x)
+    L = Modal(A, B, C, D)
+    check = np.logspace(lo, hi, 40)
+    dev = max(abs(L(x) - geval(A, B, C, D, x)) / abs(geval(A, B, C, D, x)) for x in check)
+    g = np.array([L(x) for x in w])
     gms, wgs, pms, wps, sms, wss = [], [], [], [], [], []
     mag = np.abs(g) - 1
     for k in np.where(np.sign(mag[:-1]) * np.sign(mag[1:]) < 0)[0]:
@@ -115,7 +135,7 @@ def grid_margins(A, B, C, D, poles, zeros):
                                      tol=1e-12)
             sms.append(float(r.fun))
             wss.append(float(r.x))
-    out = {"gm": "inf", "wgm": "nan", "pm": "inf", "wpm": "nan", "sm": "inf", "wsm": "nan",
+    out = {"gm": "inf", "wgm": "nan", "pm": "inf", "wpm": "nan", "sm": "inf", "wsm": "nan", "modal_deviation": dev,
            "all_gm": gms, "all_wgm": wgs, "all_pm": pms, "all_wpm": wps, "all_sm": sms, "all_wsm": wss}
     if gms:
         i = int(np.argmin(np.abs(np.log(gms))))
@@ -131,6 +151,15 @@ def grid_margins(A, B, C, D, poles, zeros):
 
 def pbh_min(A, B, C, poles):
     n = A.shape[0]
+    if n > 100:
+        # Modal test (cheaper than n SVDs of n x (n+1)): |w_i^H b| / (||w_i|| ||b||) and |c v_i| / ||c|| with unit
+        # right eigenvectors v_i and left eigenvectors w_i (rows of V^-1).
+        lam, V = np.linalg.eig(A)
+        W = np.linalg.inv(V)
+        cms = np.abs(W @ B[:, 0]) / (np.linalg.norm(W, axis=1) * np.linalg.norm(B))
+        oms = np.abs(C[0, :] @ V) / (np.linalg.norm(V, axis=0) * np.linalg.norm(C))
+        return {"method": "modal", "ctrb_min": float(cms.min()), "obsv_min": float(oms.min()),
+                "uncontrollable": int(np.sum(cms < 1e-10)), "unobservable": int(np.sum(oms < 1e-10))}
     nb = np.linalg.norm(np.hstack([A, B]), 2)
     nc = np.linalg.norm(np.vstack([A, C]), 2)
     cms, oms = [], []
@@ -139,7 +168,7 @@ def pbh_min(A, B, C, poles):
         cms.append(np.linalg.svd(np.hstack([M, B]), compute_uv=False)[-1] / nb)
         oms.append(np.linalg.svd(np.vstack([M, C]), compute_uv=False)[-1] / nc)
     cms, oms = np.array(cms), np.array(oms)
-    return {"ctrb_min": float(cms.min()), "obsv_min": float(oms.min()),
+    return {"method": "svd", "ctrb_min": float(cms.min()), "obsv_min": float(oms.min()),
             "uncontrollable": int(np.sum(cms < 1e-10)), "unobservable": int(np.sum(oms < 1e-10)),
             "ctrb_next": float(np.sort(cms)[int(np.sum(cms < 1e-10))]) if np.sum(cms >= 1e-10) else None,
             "obsv_next": float(np.sort(oms)[int(np.sum(oms < 1e-10))]) if np.sum(oms >= 1e-10) else None}
