@@ -289,7 +289,8 @@ fn bode_phase_survives_a_non_finite_point() {
     let g = Tf::new(&[1.0], &[1.0, 0.0, 1.0]).unwrap();
     let b = bode_tf(&g, &[0.5, 1.0, 2.0, 3.0]).unwrap();
     assert!(b.phase_deg[0].abs() < 1e-12 && b.phase_deg[1].is_nan(), "{b:?}");
-    assert!((b.phase_deg[2] + 180.0).abs() < 1e-9 && (b.phase_deg[3] + 180.0).abs() < 1e-9, "{b:?}");
+    // -1/3 and -1/8 on the negative real axis: +-180 (the sign of a zero imaginary part), the same on both.
+    assert!((b.phase_deg[2].abs() - 180.0).abs() < 1e-9 && b.phase_deg[3] == b.phase_deg[2], "{b:?}");
     let ss = cefas_lti::convert::tf2ss(&g).unwrap();
     let b = &bode(&ss, &[0.5, 1.0, 2.0, 3.0]).unwrap()[0][0];
     assert!(b.phase_deg[0].abs() < 1e-9 && (b.phase_deg[2].abs() - 180.0).abs() < 1e-9, "{b:?}");

@@ -361,19 +361,11 @@ pub fn stepinfo_known_stability(sys: &Ss, opts: &StepInfoOptions, known_stable: 
             let info = match sys.ts() {
                 Some(_) => stepinfo_data(&t, y, yf[(i, j)], 0.0, opts)?,
                 None if n >= HERMITE_MIN_STATES => {
-                    // dy/dt at the samples: C (A x_k + B e_j).
+                    // dy/dt at the samples: (c_i A) x_k + c_i b_j, with the row c_i A formed once.
+                    let ca: Vec<f64> = (0..n).map(|l| (0..n).map(|r| ci[r] * sys.a()[(r, l)]).sum()).collect();
+                    let cb: f64 = (0..n).map(|r| ci[r] * sys.b()[(r, j)]).sum();
                     let ax: Vec<f64> = (0..t.len())
-                        .map(|k| {
-                            let mut s = 0.0;
-                            for r in 0..n {
-                                let mut v = sys.b()[(r, j)];
-                                for l in 0..n {
-                                    v += sys.a()[(r, l)] * xs[l][j][k];
-                                }
-                                s += ci[r] * v;
-                            }
-                            s
-                        })
+                        .map(|k| cb + (0..n).map(|l| ca[l] * xs[l][j][k]).sum::<f64>())
                         .collect();
                     let mut hermite = |k: usize, tt: f64| -> f64 {
                         if k + 1 >= t.len() {
