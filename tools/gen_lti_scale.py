@@ -20,7 +20,9 @@ Per model:
               (smallest |log GM|, smallest |PM|, smallest |1 + L| minimum)
   margins_ct  control.stability_margins(sys) for n <= 50 (it converts to a transfer function, whose
               coefficients are meaningless for more states), for comparison only
-  step_info   control.step_info(sys) (RiseTime, SettlingTime, Overshoot, Peak, PeakTime)
+  step_info   control.step_info(sys, T) on 20 001 points over python-control's default horizon (step_info
+              takes its values off the samples, so the default, coarser grid would decide the rise time only to
+              a few per cent)
   pbh         (n <= 100, "svd") per eigenvalue the PBH margins sigma_min([A - lambda I, B]) / ||[A, B]||_2 and
               sigma_min([A - lambda I; C]) / ||[A; C]||_2 (numpy SVD): their minima, the number of modes below
               1e-10 (uncontrollable / unobservable: control.rss zeroes each modal entry of B and C with
@@ -201,7 +203,10 @@ def main():
             gm, pm, sm, wg, wp, ws = ct.stability_margins(sys)
             entry["margins_ct"] = {"gm": fnum(gm), "pm": fnum(pm), "sm": fnum(sm),
                                    "wgm": fnum(wg), "wpm": fnum(wp), "wsm": fnum(ws)}
-        si = ct.step_info(sys)
+        # step_info reads its characteristics off the samples: on a 20 001-point grid over python-control's
+        # default horizon that resolution is 5e-5 of the horizon.
+        horizon = ct.step_response(sys).time[-1]
+        si = ct.step_info(sys, T=np.linspace(0.0, horizon, 20001))
         entry["step_info"] = {k: fnum(si[k]) for k in ("RiseTime", "SettlingTime", "Overshoot", "Peak",
                                                        "PeakTime", "SettlingMin", "SettlingMax")}
         entry["pbh"] = pbh_min(A, B, C, poles)

@@ -66,6 +66,13 @@ fn model_of(m: &Value) -> Ss {
 #[test]
 fn rss_models_are_analyzed_in_seconds() {
     let fx = load("scale_fixtures.json");
+    let mut bad: Vec<String> = vec![];
+    // Every comparison is collected, so that one run shows every deviation.
+    let mut check = |ok: bool, msg: String| {
+        if !ok {
+            bad.push(msg);
+        }
+    };
     for m in fx["models"].as_array().unwrap() {
         let name = m["name"].as_str().unwrap();
         let n = m["n"].as_u64().unwrap() as usize;
@@ -74,23 +81,26 @@ fn rss_models_are_analyzed_in_seconds() {
         let an = analyze_model(&Model::Ss(sys.clone()));
         let secs = t0.elapsed().as_secs_f64();
         eprintln!("{name}: analyze_model {secs:.2} s");
-        assert!(secs < 60.0, "{name}: {secs} s");
+        check(secs < 60.0, format!("{name}: {secs} s"));
         assert_eq!(an.n_states, n);
         // Poles: eigenvalues, as numpy's (the same backward-stable problem).
         let poles = an.poles.as_ref().unwrap();
         assert_eq!(poles.method, AnalysisMethod::StateEigenvalues);
         let mis = root_mismatch(&poles.value, &cplx(&m["poles"]));
-        assert!(mis < 1e-6, "{name}: poles differ by {mis:e}");
+        check(mis < 1e-6, format!("{name}: poles differ by {mis:e}"));
         // Zeros: generalized eigenvalues of the pencil (python-control).
         let zeros = an.zeros.as_ref().unwrap();
         assert_eq!(zeros.method, AnalysisMethod::RosenbrockPencil);
         let zref = cplx(&m["zeros"]);
-        assert_eq!(zeros.value.len(), zref.len(), "{name}: number of zeros");
+        check(
+            zeros.value.len() == zref.len(),
+            format!("{name}: {} zeros vs {}", zeros.value.len(), zref.len()),
+        );
         let mis = root_mismatch(&zeros.value, &zref);
-        assert!(mis < 1e-5, "{name}: zeros differ by {mis:e}");
+        check(mis < 1e-5, format!("{name}: zeros differ by {mis:e}"));
         // DC gain.
         let dc = an.dc_gain.as_ref().unwrap().value[(0, 0)];
-        assert!(same(dc, num(&m["dcgain"]), 1e-8), "{name}: dc {dc} vs {}", m["dcgain"]);
+        check(same(dc, num(&m["dcgain"]), 1e-8), format!("{name}: dc {dc} vs {}", m["dcgain"]));
         // Margins against the independent numpy/scipy grid method.
         let mg = an.margins.as_ref().unwrap();
         assert_eq!(mg.method, AnalysisMethod::FrequencyGridMargins);
@@ -102,23 +112,22 @@ fn rss_models_are_analyzed_in_seconds() {
             ("wpm", mg.value.pm_frequency, num(&r["wpm"])),
             ("sm", mg.value.stability_margin, num(&r["sm"])),
         ] {
-            assert!(same(ours, refv, 1e-6), "{name} {k}: {ours} vs {refv}\n{:?}", mg.value);
+            check(same(ours, refv, 1e-6), format!("{name} {k}: {ours} vs {refv}\n{:?}", mg.value));
         }
-        // Step characteristics against control.step_info (its own time grid: 2 %).
+        // Step characteristics against control.step_info on 20 001 samples (it reads them off the samples).
         let si = &an.step_info.as_ref().unwrap().value;
         let sr = &m["step_info"];
-        assert!(same(si.rise_time, num(&sr["RiseTime"]), 0.02), "{name} rise {} vs {}", si.rise_time, sr["RiseTime"]);
-        assert!(
-            same(si.settling_time, num(&sr["SettlingTime"]), 0.02),
-            "{name} settling {} vs {}",
-            si.settling_time,
-            sr["SettlingTime"]
+        check(
+            same(si.rise_time, num(&sr["RiseTime"]), 0.005),
+            format!("{name} rise {} vs {}", si.rise_time, sr["RiseTime"]),
         );
-        assert!(
-            (si.overshoot - num(&sr["Overshoot"])).abs() <= 0.5,
-            "{name} overshoot {} vs {}",
-            si.overshoot,
-            sr["Overshoot"]
+        check(
+            same(si.settling_time, num(&sr["SettlingTime"]), 0.005),
+            format!("{name} settling {} vs {}", si.settling_time, sr["SettlingTime"]),
+        );
+        check(
+            (si.overshoot - num(&sr["Overshoot"])).abs() <= 0.05,
+            format!("{name} overshoot {} vs {}", si.overshoot, sr["Overshoot"]),
         );
         // Structure: the staircase agrees with numpy's PBH margins (rss zeroes modal entries of B and C).
         let p = &m["pbh"];
@@ -129,18 +138,19 @@ fn rss_models_are_analyzed_in_seconds() {
             assert_eq!(st.method, AnalysisMethod::Staircase);
             let f = &st.value;
             if count == 0 {
-                assert!(f.is_full(), "{name} {what}: rank {} of {n}, {f:?}", f.rank);
+                check(f.is_full(), format!("{name} {what}: rank {} of {n}, {f:?}", f.rank));
             } else {
-                assert!(f.rank < n && n - f.rank <= count as usize, "{name} {what}: rank {} with {count} flagged modes", f.rank);
+                check(f.rank < n && n - f.rank <= count as usize, format!("{name} {what}: rank {} with {count} flagged modes", f.rank));
                 // Every residual mode is a pole.
                 for z in &f.residual_modes {
                     let d = poles.value.iter().map(|p| (p - z).norm()).fold(f64::INFINITY, f64::min);
-                    assert!(d < 1e-6 * z.norm().max(1.0), "{name} {what}: residual mode {z} is not a pole");
+                    check(d < 1e-6 * z.norm().max(1.0), format!("{name} {what}: residual mode {z} is not a pole"));
                 }
             }
         }
-        assert!(an.stable.as_ref().unwrap().value, "{name}");
+        check(an.stable.as_ref().unwrap().value, format!("{name}: stable"));
     }
+    assert!(bad.is_empty(), "{} deviations:\n{}", bad.len(), bad.join("\n"));
 }
 
 /// A transfer function with a degree-500 denominator: poles from the balanced companion matrix (numpy's
@@ -151,6 +161,21 @@ fn degree_500_transfer_function() {
     let fx = load("scale_fixtures.json");
     let t = &fx["tf500"];
     let tf = Tf::new(&nums(&t["num"]), &nums(&t["den"])).unwrap();
+    // The parts on their own, for the record.
+    let t0 = Instant::now();
+    let _ = tf.poles();
+    eprintln!("tf500: poles {:.2} s", t0.elapsed().as_secs_f64());
+    let t0 = Instant::now();
+    let _ = all_margins_tf(&tf);
+    eprintln!("tf500: margins {:.2} s", t0.elapsed().as_secs_f64());
+    let t0 = Instant::now();
+    let ss = cefas_lti::balance::ssbal_model(&cefas_lti::convert::tf2ss(&tf).unwrap()).unwrap();
+    let _ = ctrb_staircase(&ss, None);
+    let _ = obsv_staircase(&ss, None);
+    eprintln!("tf500: structure {:.2} s", t0.elapsed().as_secs_f64());
+    let t0 = Instant::now();
+    let _ = stepinfo_tf(&tf, &StepInfoOptions::default());
+    eprintln!("tf500: step info {:.2} s", t0.elapsed().as_secs_f64());
     let t0 = Instant::now();
     let an = analyze_model(&Model::Tf(tf.clone()));
     let secs = t0.elapsed().as_secs_f64();

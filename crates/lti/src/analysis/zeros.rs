@@ -75,6 +75,61 @@ fn reduce(mut s: Sys, tol: f64) -> Result<Option<Sys>> {
             }));
         }
         let ctilde = linalg::sub(&c, sigma, p, 0, n);
+        if ctilde.nrows() == 1 {
+            // One row (every SISO step): a Householder reflection H with C~ H = [0, .., 0, alpha] compresses it
+            // in O(n^2), where the full SVD and the products V^T A V would cost O(n^3) per removed state (O(n^4)
+            // for a high relative degree such as 1/den(s) of degree 500).
+            let cnorm = linalg::norm_fro(&ctilde);
+            if !(cnorm > tol) {
+                return Ok(Some(Sys {
+                    a: s.a,
+                    b: s.b,
+                    c: cbar,
+                    d: dbar,
+                }));
+            }
+            let nu = n - 1;
+            if nu == 0 {
+                return Ok(None);
+            }
+            let alpha = if ctilde[(0, n - 1)] > 0.0 { -cnorm } else { cnorm };
+            let mut v: Vec<f64> = (0..n).map(|j| ctilde[(0, j)]).collect();
+            v[n - 1] -= alpha;
+            let vv: f64 = v.iter().map(|x| x * x).sum();
+            let beta = if vv > 0.0 { 2.0 / vv } else { 0.0 };
+            let m = s.b.ncols();
+            // H A H, H B, Cbar H with H = I - beta v v^T, by rank-one updates.
+            let reflect_rows = |x: &Mat| -> Mat {
+                let cols = x.ncols();
+                let w: Vec<f64> = (0..cols).map(|j| (0..n).map(|i| v[i] * x[(i, j)]).sum()).collect();
+                Mat::from_fn(n, cols, |i, j| x[(i, j)] - beta * v[i] * w[j])
+            };
+            let reflect_cols = |x: &Mat| -> Mat {
+                let rows = x.nrows();
+                let w: Vec<f64> = (0..rows).map(|i| (0..n).map(|j| x[(i, j)] * v[j]).sum()).collect();
+                Mat::from_fn(rows, n, |i, j| x[(i, j)] - beta * w[i] * v[j])
+            };
+            let ha = reflect_cols(&reflect_rows(&s.a));
+            let hb = reflect_rows(&s.b);
+            let ch = reflect_cols(&cbar);
+            let cols = n + m;
+            let sigma_rows = cbar.nrows();
+            let rows = n + sigma_rows;
+            // [H A H, H B; Cbar H, Dbar]: keep the first nu states; the last state's equation becomes an output.
+            let mm = Mat::from_fn(rows, cols, |i, j| match (i < n, j < n) {
+                (true, true) => ha[(i, j)],
+                (true, false) => hb[(i, j - n)],
+                (false, true) => ch[(i - n, j)],
+                (false, false) => dbar[(i - n, j - n)],
+            });
+            s = Sys {
+                a: linalg::sub(&mm, 0, nu, 0, nu),
+                b: linalg::sub(&mm, 0, nu, n, cols),
+                c: linalg::sub(&mm, nu, rows, 0, nu),
+                d: linalg::sub(&mm, nu, rows, n, cols),
+            };
+            continue;
+        }
         // Column compression of C~: C~ V = [0, C22] with C22 of full column rank rho.
         let (_, sv2, v2) = linalg::svd_full(&ctilde)?;
         let rho = count_above(&sv2, tol);

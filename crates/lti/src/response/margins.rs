@@ -326,6 +326,16 @@ fn all_margins_grid(lp: &Loop) -> AllMargins {
             out.add_phase_crossover(w180, (lp.eval)(w180));
         }
     }
+    // In discrete time the Nyquist curve meets the real axis at w = pi/T (L is real there up to rounding) and
+    // turns back along its mirror image: on the negative real axis that is a phase crossover (MATLAB's margin
+    // reports it; python-control 0.10.1 drops it), which no sign change on [0, pi/T] shows.
+    if let Domain::Discrete { ts } = lp.domain {
+        let wn = std::f64::consts::PI / ts;
+        let z = (lp.eval)(wn);
+        if z.re.is_finite() && z.im.is_finite() && z.im.abs() <= 1e-9 * z.norm() {
+            out.add_phase_crossover(wn, z);
+        }
+    }
     // Interior local minima of |1 + L|.
     let d: Vec<f64> = l.iter().map(|z| (z + C64::new(1.0, 0.0)).norm()).collect();
     for k in 1..w.len().saturating_sub(1) {
