@@ -81,6 +81,22 @@ fn rss_models_are_analyzed_in_seconds() {
         let an = analyze_model(&Model::Ss(sys.clone()));
         let secs = t0.elapsed().as_secs_f64();
         eprintln!("{name}: analyze_model {secs:.2} s");
+        if n >= 300 {
+            // The expensive parts on their own, for the record.
+            let t1 = Instant::now();
+            let _ = cefas_lti::response::margins::all_margins(&sys);
+            let tm = t1.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let _ = cefas_lti::response::stepinfo::stepinfo(&sys, &StepInfoOptions::default());
+            let ts = t1.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let _ = (ctrb_staircase(&sys, None), obsv_staircase(&sys, None));
+            let tc = t1.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let _ = (sys.poles(), cefas_lti::analysis::zeros(&sys));
+            let tp = t1.elapsed().as_secs_f64();
+            eprintln!("{name}: margins {tm:.2} s, step info {ts:.2} s, staircases {tc:.2} s, poles and zeros {tp:.2} s");
+        }
         check(secs < 60.0, format!("{name}: {secs} s"));
         assert_eq!(an.n_states, n);
         // Poles: eigenvalues, as numpy's (the same backward-stable problem).

@@ -473,6 +473,36 @@ fn adaptive_grid(
         .collect())
 }
 
+/// [`dense_frequencies`] with the clusters limited to features of damping below `zeta_max`, `+-half_steps`
+/// steps of `0.2 zeta w_n` each.
+pub fn dense_frequencies_clustered(
+    feat: &[(f64, f64)],
+    lo: f64,
+    hi: f64,
+    per_decade: usize,
+    zeta_max: f64,
+    half_steps: i32,
+) -> Vec<f64> {
+    let n = (((hi - lo) * per_decade as f64).ceil() as usize).max(2) + 1;
+    let mut w = logspace(lo, hi, n);
+    let (wl, wh) = (10f64.powf(lo), 10f64.powf(hi));
+    for &(wn, zeta) in feat {
+        let z = zeta.max(1e-9);
+        if z > zeta_max {
+            continue;
+        }
+        for k in -half_steps..=half_steps {
+            let x = wn * (0.2 * z * k as f64).exp();
+            if x > wl && x < wh {
+                w.push(x);
+            }
+        }
+    }
+    w.sort_by(|a, b| a.total_cmp(b));
+    w.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * b.abs());
+    w
+}
+
 /// A dense, sorted grid over `[10^lo, 10^hi]`: `per_decade` log-spaced points plus clusters around each
 /// feature `(wn, zeta)` spaced by `0.2 max(zeta, 1e-9) wn` out to `+-30` steps.
 pub fn dense_frequencies(feat: &[(f64, f64)], lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {

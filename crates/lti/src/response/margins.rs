@@ -35,7 +35,9 @@
 
 use crate::error::{check_finite, LtiError, Result};
 use crate::poly;
-use crate::response::freq::{dense_frequencies, eval_point, eval_ss, feature_decades, features};
+use crate::response::freq::{
+    dense_frequencies, dense_frequencies_clustered, eval_point, eval_ss, feature_decades, features,
+};
 use crate::response::scalar::{brent_root, golden_max};
 use crate::{Domain, Ss, Tf, C64};
 
@@ -177,6 +179,8 @@ struct Loop<'a> {
     l_inf: Option<C64>,
     /// `(N, D)` of a continuous-time rational loop: the crossovers then come from polynomial roots.
     rational: Option<(&'a [f64], &'a [f64])>,
+    /// A large state-space loop (at least [`HESSENBERG_MIN_STATES`] states): coarser grid, see [`Loop::grid`].
+    large: bool,
 }
 
 impl Loop<'_> {
@@ -213,7 +217,14 @@ impl Loop<'_> {
             }
             hi += 1.0;
         }
-        let mut w = dense_frequencies(self.features(), lo, hi, 400);
+        let mut w = if self.large {
+            // Hundreds of poles: 150 points per decade (1.5 % spacing) and clusters only around the poles and
+            // zeros with damping below 0.05 (out to 3 zeta w_n; every broader resonance is wider than the base
+            // spacing), which keeps the grid to a few thousand O(n^2) evaluations.
+            dense_frequencies_clustered(self.features(), lo, hi, 150, 0.05, 15)
+        } else {
+            dense_frequencies(self.features(), lo, hi, 400)
+        };
         if let Domain::Discrete { ts } = self.domain {
             // The grid ends exactly at the Nyquist frequency, where L is real: a phase crossover there (L(-1) < 0)
             // is a crossing of the closed Nyquist curve.
@@ -697,6 +708,7 @@ fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
         } else {
             None
         },
+        large: false,
     })
 }
 
@@ -752,6 +764,7 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
             None
         },
         rational: None,
+        large: l.n_states() >= HESSENBERG_MIN_STATES,
     })
 }
 
