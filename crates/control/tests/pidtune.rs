@@ -230,12 +230,18 @@ fn loop_margins_are_those_of_python_control() {
     let rep = analyze_loop(&plant, &g).unwrap();
     let e = &p["entry"];
     assert!(rep.stable);
-    assert!(rel(rep.phase_margin, e["min"]["pm"].as_f64().unwrap()) < 1e-6, "{rep:?}");
+    assert!(
+        rel(rep.phase_margin, e["min"]["pm"].as_f64().unwrap()) < 1e-6,
+        "{rep:?}"
+    );
     assert!(rel(rep.crossover, e["min"]["wpm"].as_f64().unwrap()) < 1e-6, "{rep:?}");
     let (wpm, pm) = (vecf(&e["all"]["wpm"]), vecf(&e["all"]["pm"]));
     assert_eq!(rep.gain_crossovers.len(), wpm.len());
     for k in 0..wpm.len() {
-        assert!(rel(rep.gain_crossovers[k], wpm[k]) < 1e-6 && rel(rep.phase_margins[k], pm[k]) < 1e-6, "{rep:?}");
+        assert!(
+            rel(rep.gain_crossovers[k], wpm[k]) < 1e-6 && rel(rep.phase_margins[k], pm[k]) < 1e-6,
+            "{rep:?}"
+        );
     }
     let signed = rep.phase_margins.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(rel(signed, p["signed_min_pm"].as_f64().unwrap()) < 1e-6);
@@ -255,8 +261,43 @@ fn unmet_target_at_a_fixed_crossover_returns_the_best_design() {
     let r = pidtune(&plant("matlab_example"), PidType::PI, &o).unwrap();
     let w = r.warnings();
     assert_eq!(w.len(), 1, "{:?}", r.notes);
-    assert!(w[0].contains("cannot be met") && w[0].contains(&format!("{:.3}", r.report.phase_margin)), "{w:?}");
+    assert!(
+        w[0].contains("cannot be met") && w[0].contains(&format!("{:.3}", r.report.phase_margin)),
+        "{w:?}"
+    );
     assert!(r.report.stable);
-    assert!(r.report.phase_margin < 45.0 && r.report.phase_margin > 40.0, "{:?}", r.report);
+    assert!(
+        r.report.phase_margin < 45.0 && r.report.phase_margin > 40.0,
+        "{:?}",
+        r.report
+    );
     assert!(rel(r.report.crossover, 1.0) < 1e-6, "{:?}", r.report);
+}
+
+/// PIDF at a fixed crossover of 1 rad/s on 1/(s+1)^3 (the MATLAB documentation's `pidtune(sys,'PIDF',1.0)`,
+/// which documents Tf = 0.00875): cefas keeps the filter divisor N = Td/Tf fixed (10 by default), so its Tf is
+/// Td/10; with `filter_divisor` raised the design approaches a smaller Tf with the same 60-degree margin at
+/// 1 rad/s. The figures are printed for docs/validation.md.
+#[test]
+fn pidf_at_unit_crossover_keeps_the_filter_divisor() {
+    for n in [10.0, 56.0] {
+        let o = TuneOptions {
+            crossover: Some(1.0),
+            filter_divisor: n,
+            ..Default::default()
+        };
+        let r = pidtune(&plant("matlab_example"), PidType::PIDF, &o).unwrap();
+        let g = r.gains;
+        eprintln!(
+            "PIDF wc 1, N {n}: Kp {:.4} Ki {:.4} Kd {:.4} Tf {:.5}, PM {:.3} deg at {:.4} rad/s, Ms {:.4}",
+            g.kp, g.ki, g.kd, g.tf, r.report.phase_margin, r.report.crossover, r.report.ms
+        );
+        assert!(rel(g.tf, g.kd / g.kp / n) < 1e-9, "{g:?}");
+        assert!(
+            (r.report.phase_margin - 60.0).abs() < 0.5 && rel(r.report.crossover, 1.0) < 1e-6,
+            "{:?}",
+            r.report
+        );
+        assert!(r.warnings().is_empty());
+    }
 }

@@ -20,7 +20,13 @@ fn models() -> Vec<(usize, Ss)> {
             .as_array()
             .expect("rows")
             .iter()
-            .map(|r| r.as_array().expect("row").iter().map(|x| x.as_f64().expect("number")).collect())
+            .map(|r| {
+                r.as_array()
+                    .expect("row")
+                    .iter()
+                    .map(|x| x.as_f64().expect("number"))
+                    .collect()
+            })
             .collect();
         linalg::from_rows("fixture", &rows).expect("matrix")
     };

@@ -95,7 +95,9 @@ fn rss_models_are_analyzed_in_seconds() {
             let t1 = Instant::now();
             let _ = (sys.poles(), cefas_lti::analysis::zeros(&sys));
             let tp = t1.elapsed().as_secs_f64();
-            eprintln!("{name}: margins {tm:.2} s, step info {ts:.2} s, staircases {tc:.2} s, poles and zeros {tp:.2} s");
+            eprintln!(
+                "{name}: margins {tm:.2} s, step info {ts:.2} s, staircases {tc:.2} s, poles and zeros {tp:.2} s"
+            );
         }
         check(secs < 60.0, format!("{name}: {secs} s"));
         assert_eq!(an.n_states, n);
@@ -116,7 +118,10 @@ fn rss_models_are_analyzed_in_seconds() {
         check(mis < 1e-5, format!("{name}: zeros differ by {mis:e}"));
         // DC gain.
         let dc = an.dc_gain.as_ref().unwrap().value[(0, 0)];
-        check(same(dc, num(&m["dcgain"]), 1e-8), format!("{name}: dc {dc} vs {}", m["dcgain"]));
+        check(
+            same(dc, num(&m["dcgain"]), 1e-8),
+            format!("{name}: dc {dc} vs {}", m["dcgain"]),
+        );
         // Margins against the independent numpy/scipy grid method.
         let mg = an.margins.as_ref().unwrap();
         assert_eq!(mg.method, AnalysisMethod::FrequencyGridMargins);
@@ -128,7 +133,10 @@ fn rss_models_are_analyzed_in_seconds() {
             ("wpm", mg.value.pm_frequency, num(&r["wpm"])),
             ("sm", mg.value.stability_margin, num(&r["sm"])),
         ] {
-            check(same(ours, refv, 1e-6), format!("{name} {k}: {ours} vs {refv}\n{:?}", mg.value));
+            check(
+                same(ours, refv, 1e-6),
+                format!("{name} {k}: {ours} vs {refv}\n{:?}", mg.value),
+            );
         }
         // Step characteristics against control.step_info on 20 001 samples (it reads them off the samples).
         let si = &an.step_info.as_ref().unwrap().value;
@@ -148,19 +156,33 @@ fn rss_models_are_analyzed_in_seconds() {
         // Structure: the staircase agrees with numpy's PBH margins (rss zeroes modal entries of B and C).
         let p = &m["pbh"];
         for (what, st, count) in [
-            ("ctrb", an.controllability.as_ref().unwrap(), p["uncontrollable"].as_u64().unwrap()),
-            ("obsv", an.observability.as_ref().unwrap(), p["unobservable"].as_u64().unwrap()),
+            (
+                "ctrb",
+                an.controllability.as_ref().unwrap(),
+                p["uncontrollable"].as_u64().unwrap(),
+            ),
+            (
+                "obsv",
+                an.observability.as_ref().unwrap(),
+                p["unobservable"].as_u64().unwrap(),
+            ),
         ] {
             assert_eq!(st.method, AnalysisMethod::Staircase);
             let f = &st.value;
             if count == 0 {
                 check(f.is_full(), format!("{name} {what}: rank {} of {n}, {f:?}", f.rank));
             } else {
-                check(f.rank < n && n - f.rank <= count as usize, format!("{name} {what}: rank {} with {count} flagged modes", f.rank));
+                check(
+                    f.rank < n && n - f.rank <= count as usize,
+                    format!("{name} {what}: rank {} with {count} flagged modes", f.rank),
+                );
                 // Every residual mode is a pole.
                 for z in &f.residual_modes {
                     let d = poles.value.iter().map(|p| (p - z).norm()).fold(f64::INFINITY, f64::min);
-                    check(d < 1e-6 * z.norm().max(1.0), format!("{name} {what}: residual mode {z} is not a pole"));
+                    check(
+                        d < 1e-6 * z.norm().max(1.0),
+                        format!("{name} {what}: residual mode {z} is not a pole"),
+                    );
                 }
             }
         }
@@ -282,16 +304,28 @@ fn improper_transfer_functions() {
     for c in fx["improper"].as_array().unwrap() {
         let name = c["name"].as_str().unwrap();
         let tf = Tf::new(&nums(&c["num"]), &nums(&c["den"])).unwrap();
-        assert!(root_mismatch(&tf.poles().unwrap(), &cplx(&c["poles"])) < 1e-12, "{name} poles");
-        assert!(root_mismatch(&tf.zeros().unwrap(), &cplx(&c["zeros"])) < 1e-12, "{name} zeros");
+        assert!(
+            root_mismatch(&tf.poles().unwrap(), &cplx(&c["poles"])) < 1e-12,
+            "{name} poles"
+        );
+        assert!(
+            root_mismatch(&tf.zeros().unwrap(), &cplx(&c["zeros"])) < 1e-12,
+            "{name} zeros"
+        );
         assert!(same(tf.dc_gain(), num(&c["dcgain"]), 1e-14), "{name} dc");
         let h = freqresp_tf(&tf, &nums(&c["w"])).unwrap();
         for (k, z) in h.iter().enumerate() {
             let r = C64::new(nums(&c["re"])[k], nums(&c["im"])[k]);
-            assert!((z - r).norm() <= 1e-12 * r.norm().max(1.0), "{name} G(jw[{k}]) {z} vs {r}");
+            assert!(
+                (z - r).norm() <= 1e-12 * r.norm().max(1.0),
+                "{name} G(jw[{k}]) {z} vs {r}"
+            );
         }
         let an = analyze_model(&Model::Tf(tf.clone()));
-        assert!(an.poles.is_ok() && an.zeros.is_ok() && an.dc_gain.is_ok() && an.stable.is_ok(), "{name}");
+        assert!(
+            an.poles.is_ok() && an.zeros.is_ok() && an.dc_gain.is_ok() && an.stable.is_ok(),
+            "{name}"
+        );
         assert!(an.margins.is_ok(), "{name}: {:?}", an.margins);
         for e in [
             an.controllability.as_ref().err(),
@@ -331,10 +365,16 @@ fn bode_phase_survives_a_non_finite_point() {
     let b = bode_tf(&g, &[0.5, 1.0, 2.0, 3.0]).unwrap();
     assert!(b.phase_deg[0].abs() < 1e-12 && b.phase_deg[1].is_nan(), "{b:?}");
     // -1/3 and -1/8 on the negative real axis: +-180 (the sign of a zero imaginary part), the same on both.
-    assert!((b.phase_deg[2].abs() - 180.0).abs() < 1e-9 && b.phase_deg[3] == b.phase_deg[2], "{b:?}");
+    assert!(
+        (b.phase_deg[2].abs() - 180.0).abs() < 1e-9 && b.phase_deg[3] == b.phase_deg[2],
+        "{b:?}"
+    );
     let ss = cefas_lti::convert::tf2ss(&g).unwrap();
     let b = &bode(&ss, &[0.5, 1.0, 2.0, 3.0]).unwrap()[0][0];
-    assert!(b.phase_deg[0].abs() < 1e-9 && (b.phase_deg[2].abs() - 180.0).abs() < 1e-9, "{b:?}");
+    assert!(
+        b.phase_deg[0].abs() < 1e-9 && (b.phase_deg[2].abs() - 180.0).abs() < 1e-9,
+        "{b:?}"
+    );
     let int = Tf::new(&[1.0], &[1.0, 0.0]).unwrap();
     let b = bode_tf(&int, &[1e-300, 1.0, 10.0]).unwrap();
     for p in &b.phase_deg[1..] {
@@ -353,7 +393,12 @@ fn divergence_is_reported() {
     let dv = r.divergence.expect("diverged");
     assert!((dv.time - num(&d["t_overflow"])).abs() <= 1.0, "{dv:?}");
     assert!(dv.last_finite > 1e300, "{dv:?}");
-    let ok = step(&cefas_lti::convert::tf2ss(&Tf::new(&[1.0], &[1.0, 1.0]).unwrap()).unwrap(), &t, false).unwrap();
+    let ok = step(
+        &cefas_lti::convert::tf2ss(&Tf::new(&[1.0], &[1.0, 1.0]).unwrap()).unwrap(),
+        &t,
+        false,
+    )
+    .unwrap();
     assert!(ok.divergence.is_none());
 }
 
@@ -374,9 +419,16 @@ fn nyquist_grid_of_tf051_finds_the_peak() {
     let (lo, hi) = (-6.0f64, 4.0f64);
     let nf = 2_000_001;
     let peak_fine = (0..nf)
-        .map(|k| tf.freq_eval(10f64.powf(lo + (hi - lo) * k as f64 / (nf - 1) as f64)).norm())
+        .map(|k| {
+            tf.freq_eval(10f64.powf(lo + (hi - lo) * k as f64 / (nf - 1) as f64))
+                .norm()
+        })
         .fold(0.0f64, f64::max);
-    assert!(peak_grid >= 0.95 * peak_fine, "grid peak {peak_grid} vs {peak_fine} ({} points)", w.len());
+    assert!(
+        peak_grid >= 0.95 * peak_fine,
+        "grid peak {peak_grid} vs {peak_fine} ({} points)",
+        w.len()
+    );
     // The curve reaches the origin at the top of the grid.
     let top = tf.freq_eval(*w.last().unwrap()).norm();
     assert!(top <= 1e-3 * peak_fine, "|L| at the top {top}");

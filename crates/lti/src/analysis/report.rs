@@ -142,11 +142,7 @@ pub fn analyze_model(model: &Model) -> ModelAnalysis {
     let needs_real = |what: &str| -> std::result::Result<&Ss, LtiError> {
         match (&real, model) {
             (Ok(s), _) => Ok(s),
-            (Err(_), Model::Tf(t)) if !t.is_proper() => Err(improper(
-                what,
-                t.order(),
-                crate::poly::degree(t.num()),
-            )),
+            (Err(_), Model::Tf(t)) if !t.is_proper() => Err(improper(what, t.order(), crate::poly::degree(t.num()))),
             (Err(e), _) => Err(e.clone()),
         }
     };
@@ -192,8 +188,7 @@ pub fn analyze_model(model: &Model) -> ModelAnalysis {
         let known_stable = stable.as_ref().ok().map(|s| s.value);
         part(
             needs_real("step characteristics").and_then(|s| {
-                stepinfo::stepinfo_known_stability(s, &StepInfoOptions::default(), known_stable)
-                    .map(|v| v[0][0])
+                stepinfo::stepinfo_known_stability(s, &StepInfoOptions::default(), known_stable).map(|v| v[0][0])
             }),
             AnalysisMethod::Simulation,
         )

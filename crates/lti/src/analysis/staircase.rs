@@ -334,9 +334,14 @@ impl HessenbergSs {
         if n == 0 {
             return Some(out);
         }
-        // M = sI - H (upper Hessenberg), right-hand sides X = Q^T B.
-        let mut mm: Vec<C64> = self.h.iter().map(|v| C64::new(-v, 0.0)).collect();
+        // M = sI - H (upper Hessenberg: only the entries j >= i - 1 are filled and used), right-hand sides
+        // X = Q^T B.
+        let mut mm: Vec<C64> = vec![zero; n * n];
         for i in 0..n {
+            let j0 = i.saturating_sub(1);
+            for j in j0..n {
+                mm[i * n + j] = C64::new(-self.h[i * n + j], 0.0);
+            }
             mm[i * n + i] += s;
         }
         let mut x: Vec<C64> = self.b.iter().map(|v| C64::new(*v, 0.0)).collect();
@@ -417,7 +422,9 @@ mod tests {
     #[test]
     fn hessenberg_evaluation_matches_the_dense_solve() {
         let n = 7;
-        let a = Mat::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 11) as f64 / 5.0 - 1.0 - if i == j { 3.0 } else { 0.0 });
+        let a = Mat::from_fn(n, n, |i, j| {
+            ((i * 7 + j * 3) % 11) as f64 / 5.0 - 1.0 - if i == j { 3.0 } else { 0.0 }
+        });
         let b = Mat::from_fn(n, 2, |i, j| ((i + 2 * j) % 3) as f64 - 1.0);
         let c = Mat::from_fn(2, n, |i, j| ((i * 5 + j) % 4) as f64 - 1.5);
         let d = Mat::from_fn(2, 2, |i, j| (i + j) as f64);

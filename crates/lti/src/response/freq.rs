@@ -367,9 +367,13 @@ pub fn auto_frequency_grid(sys: &Ss, opts: &AutoGridOptions) -> Result<Vec<f64>>
     let dom = sys.domain();
     let eval = move |w: f64| -> C64 {
         match hs.eval(eval_point(dom, w)) {
-            Some(v) => v
-                .into_iter()
-                .fold(C64::new(0.0, 0.0), |a, z| if z.norm() > a.norm() || !z.re.is_finite() { z } else { a }),
+            Some(v) => v.into_iter().fold(C64::new(0.0, 0.0), |a, z| {
+                if z.norm() > a.norm() || !z.re.is_finite() {
+                    z
+                } else {
+                    a
+                }
+            }),
             None => C64::new(f64::INFINITY, f64::NAN),
         }
     };
@@ -399,7 +403,9 @@ fn adaptive_grid(
             ),
         ));
     }
-    if !(opts.max_step.is_finite() && opts.max_step > 0.0) || !(opts.origin_fraction.is_finite() && opts.origin_fraction > 0.0) {
+    if !(opts.max_step.is_finite() && opts.max_step > 0.0)
+        || !(opts.origin_fraction.is_finite() && opts.origin_fraction > 0.0)
+    {
         return Err(LtiError::invalid(
             "grid options",
             format!(
@@ -465,8 +471,7 @@ fn adaptive_grid(
             break;
         }
     }
-    Ok(w
-        .into_iter()
+    Ok(w.into_iter()
         .zip(h)
         .filter(|(_, z)| z.re.is_finite() && z.im.is_finite())
         .map(|(x, _)| x)

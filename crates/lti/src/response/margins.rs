@@ -219,9 +219,9 @@ impl Loop<'_> {
         }
         let mut w = if self.large {
             // Hundreds of poles: 150 points per decade (1.5 % spacing) and clusters only around the poles and
-            // zeros with damping below 0.05 (out to 3 zeta w_n; every broader resonance is wider than the base
-            // spacing), which keeps the grid to a few thousand O(n^2) evaluations.
-            dense_frequencies_clustered(self.features(), lo, hi, 150, 0.05, 15)
+            // zeros with damping below 0.05 (17 points out to 1.6 zeta w_n; every broader resonance is wider than
+            // the base spacing), which keeps the grid to a few thousand O(n^2) evaluations.
+            dense_frequencies_clustered(self.features(), lo, hi, 150, 0.05, 8)
         } else {
             dense_frequencies(self.features(), lo, hi, 400)
         };

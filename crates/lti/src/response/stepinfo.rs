@@ -302,7 +302,11 @@ pub fn stepinfo(sys: &Ss, opts: &StepInfoOptions) -> Result<Vec<Vec<StepInfo>>> 
 /// [`stepinfo`] with the stability decision supplied by the caller (`Some`) or computed from the poles of
 /// `A` (`None`): a caller that knows it better (a Routh-Hurwitz test on the coefficients of a transfer
 /// function whose multiple poles the eigenvalues scatter, e.g. `1/(s+1)^60`) passes it.
-pub fn stepinfo_known_stability(sys: &Ss, opts: &StepInfoOptions, known_stable: Option<bool>) -> Result<Vec<Vec<StepInfo>>> {
+pub fn stepinfo_known_stability(
+    sys: &Ss,
+    opts: &StepInfoOptions,
+    known_stable: Option<bool>,
+) -> Result<Vec<Vec<StepInfo>>> {
     opts.validate()?;
     let (p, m, n) = (sys.n_outputs(), sys.n_inputs(), sys.n_states());
     // Stable with a margin: a rigid-body pole computed as -1e-13 is an integrator, not a stable mode.

@@ -563,12 +563,11 @@ pub fn lsim(
     let mut xs = if return_x { Some(vec![vec![0.0; nt]; n]) } else { None };
     let uf = |k: usize, j: usize| u[j][k];
     eng.run(t, &x0v, &uf, &mut y, xs.as_deref_mut())?;
-    let divergence = first_divergence(t, std::slice::from_ref(&y))
-        .map(|d| Divergence {
-            input: 0,
-            output: d.input,
-            ..d
-        });
+    let divergence = first_divergence(t, std::slice::from_ref(&y)).map(|d| Divergence {
+        input: 0,
+        output: d.input,
+        ..d
+    });
     Ok(TimeResponse {
         t: t.to_vec(),
         y,
