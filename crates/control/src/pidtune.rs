@@ -185,7 +185,7 @@ pub struct LoopReport {
     pub open_loop_rhp_poles: usize,
     /// Net counter-clockwise encirclements of -1 implied by the argument principle, `N = P - Z`.
     pub encirclements: i64,
-    /// Gain crossover frequencies (rad/s), increasing (including `w = 0` when `|L(0)| = 1`).
+    /// Gain crossover frequencies (rad/s), increasing (including `w = 0` first when `L(0) = -1`).
     pub gain_crossovers: Vec<f64>,
     /// The phase margin at each gain crossover, `(arg L mod 360) - 180` degrees in `[-180, 180)`, in the
     /// order of [`LoopReport::gain_crossovers`].
@@ -325,7 +325,13 @@ pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
     let loop_tf = Tf::new(&poly::mul(&cn, plant.num()), &poly::mul(&cd, plant.den()))?;
     let all = all_margins_tf(&loop_tf)?;
     let min = all.minimum();
-    let crossings = all.pm_frequencies.clone();
+    // The gain crossover at w = 0 (L(0) = -1), which python-control's lists leave out, is listed first.
+    let mut crossings = all.pm_frequencies.clone();
+    let mut phase_margins = all.phase_margins.clone();
+    if let Some(pm0) = all.dc_gain_crossover {
+        crossings.insert(0, 0.0);
+        phase_margins.insert(0, pm0);
+    }
     let (pm, wc) = (min.phase_margin, min.pm_frequency);
     let (gm, wgm) = (min.gain_margin, min.gm_frequency);
     // peak sensitivity, refined by golden section around the grid maximum
@@ -364,7 +370,7 @@ pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
         open_loop_rhp_poles: p,
         encirclements: p as i64 - z as i64,
         gain_crossovers: crossings,
-        phase_margins: all.phase_margins,
+        phase_margins,
         phase_margin: pm,
         crossover: wc,
         gain_margin: gm,

@@ -166,6 +166,7 @@ fn textbook_cases() {
     // Disk margin of L = 1/s: S - T = (s - 1)/(s + 1), |S - T| = 1, alpha = 2: gains [0, inf), phase 90 deg.
     let dm = disk_margin_tf(&Tf::new(&[1.0], &[1.0, 0.0]).unwrap()).unwrap();
     assert!((dm.alpha - 2.0).abs() < 1e-9 && dm.gain_low.abs() < 1e-9 && (dm.phase_deg - 90.0).abs() < 1e-6);
-    // Improper loops are rejected.
-    assert!(margins_tf(&Tf::new(&[1.0, 0.0, 0.0], &[1.0, 1.0]).unwrap()).is_err());
+    // Improper loops (a PID with an ideal derivative) have margins since issue 18 (they were rejected before);
+    // their values are checked against python-control in scale::margins_of_an_improper_loop.
+    assert!(margins_tf(&Tf::new(&[1.0, 0.0, 0.0], &[1.0, 1.0]).unwrap()).is_ok());
 }

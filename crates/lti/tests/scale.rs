@@ -254,7 +254,10 @@ fn tf_of(c: &Value) -> Tf {
 fn discrete_phase_crossover_at_the_nyquist_frequency() {
     let fx = load("gaps_fixtures.json");
     let c = margins_case(&fx, "disc_integrator");
-    let m = margins_tf(&tf_of(&c)).unwrap();
+    let all = all_margins_tf(&tf_of(&c)).unwrap();
+    // python-control's choice (no phase crossover) stays what python-control reports; MATLAB's includes it.
+    assert!(all.minimum().gain_margin.is_infinite() && margins_tf(&tf_of(&c)).unwrap().gain_margin.is_infinite());
+    let m = all.minimum_with_endpoints();
     assert!(same(m.gain_margin, num(&c["analytic"]["gm"]), 1e-12), "{m:?}");
     assert!(same(m.gm_frequency, num(&c["analytic"]["wgm"]), 1e-12), "{m:?}");
     assert!(same(m.phase_margin, num(&c["min"]["pm"]), 1e-9), "{m:?}");
@@ -272,8 +275,10 @@ fn crossovers_at_zero_frequency() {
     let all = all_margins_tf(&tf_of(&c)).unwrap();
     assert_eq!(all.gm_frequencies, nums(&c["all"]["wgm"]));
     assert!(same(all.gain_margins[0], nums(&c["all"]["gm"])[0], 1e-12));
-    assert_eq!(all.pm_frequencies, vec![num(&c["analytic"]["wpm"])]);
-    assert!(all.phase_margins[0].abs() < 1e-9, "{all:?}");
+    // The python-control-compatible lists have no gain crossover; the one at w = 0 is reported apart.
+    assert_eq!(num(&c["analytic"]["wpm"]), 0.0);
+    assert!(all.pm_frequencies.is_empty(), "{all:?}");
+    assert!(all.dc_gain_crossover.expect("w = 0 crossover").abs() < 1e-9, "{all:?}");
 }
 
 /// Margins of an improper loop (PID with an ideal derivative) as python-control computes them.

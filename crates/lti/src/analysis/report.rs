@@ -92,7 +92,8 @@ pub struct ModelAnalysis {
     pub observability: Part<StaircaseForm>,
     /// Step characteristics of a SISO model (`Unsupported` for MIMO models).
     pub step_info: Part<StepInfo>,
-    /// Minimum stability margins of a SISO model taken as the loop `L` (`Unsupported` for MIMO models).
+    /// Minimum stability margins of a SISO model taken as the loop `L`, end points included
+    /// ([`crate::response::margins::AllMargins::minimum_with_endpoints`]; `Unsupported` for MIMO models).
     pub margins: Part<Margins>,
 }
 
@@ -202,7 +203,8 @@ pub fn analyze_model(model: &Model) -> ModelAnalysis {
             Model::Zpk(_) => needs_real("margins").and_then(margins::all_margins),
         };
         r.map(|all| {
-            let m = all.minimum();
+            // MATLAB's choice, end points included (w = 0, the Nyquist frequency).
+            let m = all.minimum_with_endpoints();
             Computed {
                 value: m,
                 method: match m.method {

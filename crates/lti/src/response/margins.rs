@@ -96,9 +96,37 @@ pub struct AllMargins {
     pub closed_loop_stable: bool,
     /// The method that found the crossings.
     pub method: MarginMethod,
+    /// The phase margin of a gain crossover at `w = 0` (`L(0) = -1` to 1e-10: PM 0, a closed-loop pole at the
+    /// DC point), which python-control's and MATLAB's lists do not contain and which is therefore not in
+    /// [`AllMargins::phase_margins`]; `None` otherwise.
+    pub dc_gain_crossover: Option<f64>,
+    /// Discrete loops: the gain margin `1/|L(-1)|` of the phase crossover at the Nyquist frequency `pi/T`, where
+    /// the Nyquist curve meets the negative real axis and turns back along its mirror image (MATLAB's `margin`
+    /// reports it; python-control 0.10.1 does not, so it is not in [`AllMargins::gain_margins`]); `None` when
+    /// `L(-1)` is not negative.
+    pub nyquist_gain_margin: Option<f64>,
+    /// The sample time of a discrete loop (for the frequency `pi/T` of [`AllMargins::nyquist_gain_margin`]).
+    pub ts: Option<f64>,
 }
 
 impl AllMargins {
+    /// The minimum margins over every crossing including the end points that python-control leaves out (the
+    /// gain crossover at `w = 0` of [`AllMargins::dc_gain_crossover`] and the phase crossover at the Nyquist
+    /// frequency of [`AllMargins::nyquist_gain_margin`]), chosen by the same rules as [`AllMargins::minimum`]:
+    /// MATLAB's `margin`. For 1/(z - 1), `T = 0.01`: gain margin 2 at `pi/T`.
+    pub fn minimum_with_endpoints(&self) -> Margins {
+        let mut all = self.clone();
+        if let Some(pm) = self.dc_gain_crossover {
+            all.pm_frequencies.insert(0, 0.0);
+            all.phase_margins.insert(0, pm);
+        }
+        if let (Some(gm), Some(ts)) = (self.nyquist_gain_margin, self.ts) {
+            all.gm_frequencies.push(std::f64::consts::PI / ts);
+            all.gain_margins.push(gm);
+        }
+        all.minimum()
+    }
+
     /// The minimum margins chosen as python-control does (see the module docs).
     pub fn minimum(&self) -> Margins {
         let mut m = Margins {
@@ -264,18 +292,21 @@ fn margins_with_dc_crossing(lp: &Loop) -> AllMargins {
         sm_frequencies: vec![],
         closed_loop_stable: lp.closed_loop_stable,
         method: MarginMethod::FrequencyGrid,
+        dc_gain_crossover: None,
+        ts: lp.domain.ts(),
+        nyquist_gain_margin: None,
     };
     let l0 = (lp.eval)(0.0);
     if l0.re.is_finite() && l0.im.is_finite() && l0.re <= 0.0 && l0.im.abs() <= 1e-12 * l0.norm().max(1e-300) {
         out.gm_frequencies.push(0.0);
         out.gain_margins.push(1.0 / l0.norm());
     }
-    // A gain crossover at w = 0: |L(0)| = 1 (to 1e-10), where the polynomial roots (x = w^2 = 0) and the grid
-    // (which starts above 0) would not see it.
-    if l0.re.is_finite() && l0.im.is_finite() && (l0.norm() - 1.0).abs() <= 1e-10 {
-        out.pm_frequencies.push(0.0);
-        out.phase_margins
-            .push(l0.im.atan2(l0.re).to_degrees().rem_euclid(360.0) - 180.0);
+    // A gain crossover at w = 0 where L(0) = -1 (to 1e-10): PM 0, the closed loop has a pole at the DC point,
+    // which the polynomial roots (x = w^2 = 0) and the grid (which starts above 0) would not see. L(0) = +1
+    // (formally PM -180 deg, far from -1) is not reported, as python-control and MATLAB do not.
+    // It is kept apart from the python-control-compatible lists.
+    if l0.re.is_finite() && l0.im.is_finite() && (l0.norm() - 1.0).abs() <= 1e-10 && l0.re < 0.0 {
+        out.dc_gain_crossover = Some(l0.im.atan2(l0.re).to_degrees().rem_euclid(360.0) - 180.0);
     }
     out
 }
@@ -343,8 +374,9 @@ fn all_margins_grid(lp: &Loop) -> AllMargins {
     if let Domain::Discrete { ts } = lp.domain {
         let wn = std::f64::consts::PI / ts;
         let z = (lp.eval)(wn);
-        if z.re.is_finite() && z.im.is_finite() && z.im.abs() <= 1e-9 * z.norm() {
-            out.add_phase_crossover(wn, z);
+        // Kept apart from the python-control-compatible lists (see `AllMargins::nyquist_gain_margin`).
+        if z.re.is_finite() && z.im.is_finite() && z.re < 0.0 && z.im.abs() <= 1e-9 * z.norm() {
+            out.nyquist_gain_margin = Some(1.0 / z.norm());
         }
     }
     // Interior local minima of |1 + L|.
