@@ -403,9 +403,8 @@ fn adaptive_grid(
             ),
         ));
     }
-    if !(opts.max_step.is_finite() && opts.max_step > 0.0)
-        || !(opts.origin_fraction.is_finite() && opts.origin_fraction > 0.0)
-    {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !(positive(opts.max_step) && positive(opts.origin_fraction)) {
         return Err(LtiError::invalid(
             "grid options",
             format!(
