@@ -321,23 +321,13 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
             }
         }
         if stop {
+            // The sample where the loop left its band is recorded as measured, with the last inputs.
             res.terminated = true;
-            res.t.push(t);
-            for j in 0..nr {
-                res.r[j].push(refs[j].value(t));
+            for (j, rf) in refs.iter().enumerate() {
+                r[j] = rf.value(t);
             }
-            for i in 0..ny {
-                res.y[i].push(y[i]);
-                res.y_meas[i].push(y[i]);
-            }
-            for j in 0..nu {
-                res.u_cmd[j].push(u[j]);
-                res.u[j].push(up[j]);
-            }
-            res.saturated.push(false);
-            if opts.record_states {
-                res.x.push(plant.state().to_vec());
-            }
+            let x = opts.record_states.then(|| plant.state());
+            res.record(t, &r, &y, &y, &u, &up, false, x);
             break;
         }
         for i in 0..ny {
@@ -369,22 +359,8 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         for j in 0..nu {
             up[j] = ua[j] + opts.input_disturbance.get(j).map(|d| d.value(t)).unwrap_or(0.0);
         }
-        res.t.push(t);
-        for j in 0..nr {
-            res.r[j].push(r[j]);
-        }
-        for i in 0..ny {
-            res.y[i].push(y[i]);
-            res.y_meas[i].push(ym[i]);
-        }
-        for j in 0..nu {
-            res.u_cmd[j].push(u[j]);
-            res.u[j].push(up[j]);
-        }
-        res.saturated.push(sat);
-        if opts.record_states {
-            res.x.push(plant.state().to_vec());
-        }
+        let x = opts.record_states.then(|| plant.state());
+        res.record(t, &r, &y, &ym, &u, &up, sat, x);
         if k + 1 < n {
             for _ in 0..opts.substeps {
                 plant.step(&up, dt)?;
@@ -392,6 +368,38 @@ pub fn simulate<P: Plant + ?Sized, C: Controller + ?Sized>(
         }
     }
     Ok(res)
+}
+
+impl SimResult {
+    /// Appends one controller sample to every record.
+    fn record(
+        &mut self,
+        t: f64,
+        r: &[f64],
+        y: &[f64],
+        ym: &[f64],
+        u_cmd: &[f64],
+        u: &[f64],
+        sat: bool,
+        x: Option<&[f64]>,
+    ) {
+        self.t.push(t);
+        for (rec, v) in self.r.iter_mut().zip(r) {
+            rec.push(*v);
+        }
+        for (i, (yi, ymi)) in y.iter().zip(ym).enumerate() {
+            self.y[i].push(*yi);
+            self.y_meas[i].push(*ymi);
+        }
+        for (j, (uc, ua)) in u_cmd.iter().zip(u).enumerate() {
+            self.u_cmd[j].push(*uc);
+            self.u[j].push(*ua);
+        }
+        self.saturated.push(sat);
+        if let Some(x) = x {
+            self.x.push(x.to_vec());
+        }
+    }
 }
 
 /// The closed loop `T = C G / (1 + C G)` of a plant and a PID (unity negative feedback).

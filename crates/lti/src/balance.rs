@@ -63,57 +63,97 @@ pub(crate) fn power_of_two_factor(col: f64, row: f64) -> Option<f64> {
     (cc + rr < 0.95 * s).then_some(f)
 }
 
-/// Diagonal power-of-two scaling of a matrix `[[A, B], [C, 0]]` that balances only the state coordinates.
-/// Returns `t` with the scaled blocks `T^-1 A T`, `T^-1 B`, `C T`.
-pub fn balance_abc(a: &Mat, b: &Mat, c: &Mat) -> Vec<f64> {
-    let n = a.nrows();
-    let mut a = a.clone();
-    let mut b = b.clone();
-    let mut c = c.clone();
-    let mut t = vec![1.0f64; n];
+/// A matrix structure that [`diagonal_balance`] can scale one coordinate at a time.
+pub(crate) trait DiagonalScaling {
+    /// Number of scalable coordinates.
+    fn coordinates(&self) -> usize;
+    /// Off-diagonal column and row 1-norms `(c_i, r_i)` of coordinate `i` as currently scaled.
+    fn norms(&self, i: usize) -> (f64, f64);
+    /// Applies the factor `f` to coordinate `i`: its column norm becomes `f c_i`, its row norm `r_i / f`.
+    fn scale(&mut self, i: usize, f: f64);
+}
+
+/// The one diagonal balancing kernel of the workspace (Parlett-Reinsch / LAPACK `gebal`, scaling step only).
+///
+/// For each coordinate `i` in turn, when [`power_of_two_factor`] finds a power of two `f` that equalizes the
+/// column and row norms, it is applied. Sweeps repeat until one changes nothing or `max_sweeps` is reached;
+/// the number of sweeps is returned.
+///
+/// Every balancer here is this loop over a different structure: the dense matrix
+/// ([`crate::poly::balance_in_place`]), a companion matrix (`O(n)` per sweep), the state coordinates of
+/// `[[A, B], [C, 0]]` ([`balance_abc`]) and the symplectic scaling `diag(d, 1/d)` of a Hamiltonian (the
+/// Riccati solvers).
+pub(crate) fn diagonal_balance<S: DiagonalScaling>(m: &mut S, max_sweeps: usize) -> usize {
     let mut sweeps = 0;
-    loop {
-        let mut changed = false;
+    while sweeps < max_sweeps {
         sweeps += 1;
-        for i in 0..n {
-            let mut col = 0.0;
-            let mut row = 0.0;
-            for j in 0..n {
-                if j != i {
-                    col += a[(j, i)].abs();
-                    row += a[(i, j)].abs();
-                }
-            }
-            for k in 0..c.nrows() {
-                col += c[(k, i)].abs();
-            }
-            for k in 0..b.ncols() {
-                row += b[(i, k)].abs();
-            }
+        let mut changed = false;
+        for i in 0..m.coordinates() {
+            let (col, row) = m.norms(i);
             if col == 0.0 || row == 0.0 {
                 continue;
             }
             if let Some(f) = power_of_two_factor(col, row) {
-                // z_i = x_i / f: row i of A and B divided by f, column i of A and C multiplied by f.
                 changed = true;
-                t[i] *= f;
-                for j in 0..n {
-                    a[(i, j)] /= f;
-                    a[(j, i)] *= f;
-                }
-                for k in 0..b.ncols() {
-                    b[(i, k)] /= f;
-                }
-                for k in 0..c.nrows() {
-                    c[(k, i)] *= f;
-                }
+                m.scale(i, f);
             }
         }
-        if !changed || sweeps >= 200 {
+        if !changed {
             break;
         }
     }
-    t
+    sweeps
+}
+
+/// `[[A, B], [C, 0]]` with only the state coordinates scalable.
+struct StateBlocks {
+    a: Mat,
+    b: Mat,
+    c: Mat,
+    t: Vec<f64>,
+}
+
+impl DiagonalScaling for StateBlocks {
+    fn coordinates(&self) -> usize {
+        self.a.nrows()
+    }
+    fn norms(&self, i: usize) -> (f64, f64) {
+        let n = self.a.nrows();
+        let mut col: f64 = (0..self.c.nrows()).map(|k| self.c[(k, i)].abs()).sum();
+        let mut row: f64 = (0..self.b.ncols()).map(|k| self.b[(i, k)].abs()).sum();
+        for j in (0..n).filter(|&j| j != i) {
+            col += self.a[(j, i)].abs();
+            row += self.a[(i, j)].abs();
+        }
+        (col, row)
+    }
+    fn scale(&mut self, i: usize, f: f64) {
+        // z_i = x_i / f: row i of A and B divided by f, column i of A and C multiplied by f.
+        self.t[i] *= f;
+        for j in 0..self.a.nrows() {
+            self.a[(i, j)] /= f;
+            self.a[(j, i)] *= f;
+        }
+        for k in 0..self.b.ncols() {
+            self.b[(i, k)] /= f;
+        }
+        for k in 0..self.c.nrows() {
+            self.c[(k, i)] *= f;
+        }
+    }
+}
+
+/// Diagonal power-of-two scaling of a matrix `[[A, B], [C, 0]]` that balances only the state coordinates.
+/// Returns `t` with the scaled blocks `T^-1 A T`, `T^-1 B`, `C T`.
+pub fn balance_abc(a: &Mat, b: &Mat, c: &Mat) -> Vec<f64> {
+    let mut m = StateBlocks {
+        a: a.clone(),
+        b: b.clone(),
+        c: c.clone(),
+        t: vec![1.0; a.nrows()],
+    };
+    diagonal_balance(&mut m, 200);
+    m.t
 }
 
 /// Applies a diagonal state scaling `x = T z`: returns `(T^-1 A T, T^-1 B, C T, D)`.

@@ -114,75 +114,81 @@ pub fn balance_in_place(a: &mut Mat) -> Vec<f64> {
     d
 }
 
-/// [`balance_in_place`] on a row-major `n x n` slice.
-pub(crate) fn balance_flat(a: &mut [f64], n: usize) -> Vec<f64> {
-    let mut d = vec![1.0; n];
-    let mut converged = false;
-    let mut sweeps = 0;
-    while !converged && sweeps < 100 {
-        converged = true;
-        sweeps += 1;
-        for i in 0..n {
-            let mut c = 0.0;
-            let mut r = 0.0;
-            for j in 0..n {
-                if j != i {
-                    c += a[j * n + i].abs();
-                    r += a[i * n + j].abs();
-                }
-            }
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            if let Some(f) = crate::balance::power_of_two_factor(c, r) {
-                converged = false;
-                d[i] *= f;
-                for j in 0..n {
-                    a[i * n + j] /= f;
-                }
-                for j in 0..n {
-                    a[j * n + i] *= f;
-                }
-            }
-        }
-    }
-    d
+/// A dense row-major `n x n` matrix as a [`crate::balance::DiagonalScaling`].
+struct DenseSquare<'a> {
+    a: &'a mut [f64],
+    n: usize,
+    d: Vec<f64>,
 }
 
-/// [`balance_flat`] for a companion matrix (first row and unit subdiagonal, row-major): a diagonal similarity
-/// keeps that sparsity, so each row and column sum has at most two terms (the first row's `n - 1`), and a sweep
-/// costs `O(n)` instead of `O(n^2)`. Same sums in the same order, so the same scaling as [`balance_flat`].
-fn balance_companion(a: &mut [f64], n: usize) {
-    let mut converged = false;
-    let mut sweeps = 0;
-    while !converged && sweeps < 100 {
-        converged = true;
-        sweeps += 1;
-        for i in 0..n {
-            let below = if i + 1 < n { a[(i + 1) * n + i].abs() } else { 0.0 };
-            let (c, r) = if i == 0 {
-                (below, a[1..n].iter().map(|v| v.abs()).sum::<f64>())
-            } else {
-                (a[i].abs() + below, a[i * n + i - 1].abs())
-            };
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            if let Some(f) = crate::balance::power_of_two_factor(c, r) {
-                converged = false;
-                // row i / f, column i * f (the diagonal entry a[0][0] is left as it is)
-                if i == 0 {
-                    a[1..n].iter_mut().for_each(|v| *v /= f);
-                } else {
-                    a[i * n + i - 1] /= f;
-                    a[i] *= f;
-                }
-                if i + 1 < n {
-                    a[(i + 1) * n + i] *= f;
-                }
-            }
+impl crate::balance::DiagonalScaling for DenseSquare<'_> {
+    fn coordinates(&self) -> usize {
+        self.n
+    }
+    fn norms(&self, i: usize) -> (f64, f64) {
+        let n = self.n;
+        (0..n).filter(|&j| j != i).fold((0.0, 0.0), |(c, r), j| {
+            (c + self.a[j * n + i].abs(), r + self.a[i * n + j].abs())
+        })
+    }
+    fn scale(&mut self, i: usize, f: f64) {
+        let n = self.n;
+        self.d[i] *= f;
+        for j in 0..n {
+            self.a[i * n + j] /= f;
+        }
+        for j in 0..n {
+            self.a[j * n + i] *= f;
         }
     }
+}
+
+/// [`balance_in_place`] on a row-major `n x n` slice.
+pub(crate) fn balance_flat(a: &mut [f64], n: usize) -> Vec<f64> {
+    let mut m = DenseSquare { a, n, d: vec![1.0; n] };
+    crate::balance::diagonal_balance(&mut m, 100);
+    m.d
+}
+
+/// A companion matrix (first row and unit subdiagonal, row-major): a diagonal similarity keeps that sparsity,
+/// so each row and column sum has at most two terms (the first row's `n - 1`), and a sweep costs `O(n)`
+/// instead of `O(n^2)`. Same sums in the same order, so the same scaling as [`balance_flat`].
+struct Companion<'a> {
+    a: &'a mut [f64],
+    n: usize,
+}
+
+impl crate::balance::DiagonalScaling for Companion<'_> {
+    fn coordinates(&self) -> usize {
+        self.n
+    }
+    fn norms(&self, i: usize) -> (f64, f64) {
+        let (a, n) = (&*self.a, self.n);
+        let below = if i + 1 < n { a[(i + 1) * n + i].abs() } else { 0.0 };
+        if i == 0 {
+            (below, a[1..n].iter().map(|v| v.abs()).sum::<f64>())
+        } else {
+            (a[i].abs() + below, a[i * n + i - 1].abs())
+        }
+    }
+    fn scale(&mut self, i: usize, f: f64) {
+        let (a, n) = (&mut *self.a, self.n);
+        // row i / f, column i * f (the diagonal entry a[0][0] is left as it is)
+        if i == 0 {
+            a[1..n].iter_mut().for_each(|v| *v /= f);
+        } else {
+            a[i * n + i - 1] /= f;
+            a[i] *= f;
+        }
+        if i + 1 < n {
+            a[(i + 1) * n + i] *= f;
+        }
+    }
+}
+
+/// [`balance_flat`] for a companion matrix, in `O(n)` per sweep.
+fn balance_companion(a: &mut [f64], n: usize) {
+    crate::balance::diagonal_balance(&mut Companion { a, n }, 100);
 }
 
 /// Roots of a polynomial (descending coefficients). Leading zeros are ignored; trailing zeros give exact zero

@@ -13,6 +13,7 @@
 //!   uncontrollable (unobservable) exactly when its margin is zero; margins far above `1e-10` mean the
 //!   realization is minimal.
 
+use cefas_lti::analysis::{pbh_margin, PbhSide};
 use cefas_lti::{linalg, Mat, Ss, C64};
 use serde::Serialize;
 
@@ -107,27 +108,6 @@ pub fn balance_diag(a: &Mat) -> Vec<f64> {
     cefas_lti::poly::balance_in_place(&mut m)
 }
 
-fn complex_embed(re: &Mat, im: &Mat) -> Mat {
-    let (r, c) = (re.nrows(), re.ncols());
-    let mut m = Mat::zeros(2 * r, 2 * c);
-    for i in 0..r {
-        for j in 0..c {
-            m[(i, j)] = re[(i, j)];
-            m[(i + r, j + c)] = re[(i, j)];
-            m[(i, j + c)] = -im[(i, j)];
-            m[(i + r, j)] = im[(i, j)];
-        }
-    }
-    m
-}
-
-fn sigma_min_complex(re: &Mat, im: &Mat) -> Result<f64> {
-    let sv = linalg::singular_values(&complex_embed(re, im))?;
-    let k = re.nrows().min(re.ncols());
-    // The embedding doubles every singular value; the smallest of the original is the 2k-th.
-    Ok(sv.get(2 * k - 1).copied().unwrap_or(0.0))
-}
-
 /// Full structure report of a model.
 pub fn analyze(sys: &Ss) -> Result<Structure> {
     let n = sys.n_states();
@@ -163,14 +143,8 @@ pub fn analyze(sys: &Ss) -> Result<Structure> {
         .unwrap_or(1.0);
     let mut pbh = Vec::with_capacity(n);
     for e in &eig {
-        let mut re = ab.clone();
-        let mut im = Mat::zeros(n, n);
-        for i in 0..n {
-            re[(i, i)] -= e.re;
-            im[(i, i)] = -e.im;
-        }
-        let cm = sigma_min_complex(&linalg::hcat(&re, &bb), &linalg::hcat(&im, &Mat::zeros(n, bb.ncols())))?;
-        let om = sigma_min_complex(&linalg::vcat(&re, &cb), &linalg::vcat(&im, &Mat::zeros(cb.nrows(), n)))?;
+        let cm = pbh_margin(&ab, &bb, *e, PbhSide::Controllability)?;
+        let om = pbh_margin(&ab, &cb, *e, PbhSide::Observability)?;
         pbh.push(PbhMode {
             eigenvalue: [e.re, e.im],
             controllability_margin: cm / norm_ab,

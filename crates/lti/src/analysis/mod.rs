@@ -22,7 +22,7 @@ mod zeros;
 
 pub use gram::{balreal, balred, gram, hsvd, BalancedRealization, BalredResult, GramKind};
 pub use norms::{freq_eval, h2norm, hinfnorm, HinfNorm};
-pub use pbh::{pbh, pbh_with_tol, ModeTest, PbhReport, DEFAULT_PBH_TOL};
+pub use pbh::{pbh, pbh_margin, pbh_with_tol, ModeTest, PbhReport, PbhSide, DEFAULT_PBH_TOL};
 pub use report::{analyze_model, AnalysisMethod, Computed, ModelAnalysis, Part};
 pub use staircase::{ctrb_staircase, obsv_staircase, HessenbergSs, StaircaseForm, DEFAULT_STAIRCASE_RTOL_FACTOR};
 pub use zeros::zeros;

@@ -104,6 +104,52 @@ fn norm2(m: &Mat) -> Result<f64> {
     Ok(linalg::singular_values(m)?.first().copied().unwrap_or(0.0))
 }
 
+/// Which PBH pencil [`pbh_margin`] measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PbhSide {
+    /// `[A - lambda I, B]` (`bc` is `B`, `n x m`).
+    Controllability,
+    /// `[A - lambda I; C]` (`bc` is `C`, `p x n`), through its conjugate transpose.
+    Observability,
+}
+
+/// The workspace's one PBH kernel: `sigma_min([A - lambda I, B])` or `sigma_min([A - lambda I; C])`
+/// (unnormalized). A mode `lambda` is uncontrollable (unobservable) exactly when it is zero (Hautus 1969).
+/// Used by [`pbh_with_tol`], the Riccati solvers' diagnosis of a missing stabilizing solution and the plant
+/// crate's structure report.
+pub fn pbh_margin(a: &Mat, bc: &Mat, lambda: C64, side: PbhSide) -> Result<f64> {
+    let n = a.nrows();
+    let zero = C64::new(0.0, 0.0);
+    let pencil = match side {
+        PbhSide::Controllability => {
+            if bc.nrows() != n {
+                return Err(LtiError::dim("B rows", n, bc.nrows()));
+            }
+            faer::Mat::<C64>::from_fn(n, n + bc.ncols(), |i, j| {
+                if j < n {
+                    C64::new(a[(i, j)], 0.0) - if i == j { lambda } else { zero }
+                } else {
+                    C64::new(bc[(i, j - n)], 0.0)
+                }
+            })
+        }
+        // sigma_min of the tall [A - lambda I; C] through its conjugate transpose (n x (n + p)).
+        PbhSide::Observability => {
+            if bc.ncols() != n {
+                return Err(LtiError::dim("C columns", n, bc.ncols()));
+            }
+            faer::Mat::<C64>::from_fn(n, n + bc.nrows(), |i, j| {
+                if j < n {
+                    C64::new(a[(j, i)], 0.0) - if i == j { lambda.conj() } else { zero }
+                } else {
+                    C64::new(bc[(j - n, i)], 0.0)
+                }
+            })
+        }
+    };
+    sigma_min_c(&pencil)
+}
+
 /// PBH test of every mode with the default tolerance [`DEFAULT_PBH_TOL`]; see the module documentation.
 pub fn pbh(sys: &Ss) -> Result<PbhReport> {
     pbh_with_tol(sys, DEFAULT_PBH_TOL)
@@ -120,29 +166,12 @@ pub fn pbh_with_tol(sys: &Ss, tol: f64) -> Result<PbhReport> {
     let scaled = balance::ssbal(sys)?;
     let s = &scaled.sys;
     let n = s.n_states();
-    let (m, p) = (s.n_inputs(), s.n_outputs());
     let nb = norm2(&linalg::hcat(s.a(), s.b()))?.max(f64::MIN_POSITIVE);
     let nc = norm2(&linalg::vcat(s.a(), s.c()))?.max(f64::MIN_POSITIVE);
-    let a = s.a();
     let mut modes = Vec::with_capacity(n);
     for lambda in s.poles()? {
-        let ab = faer::Mat::<C64>::from_fn(n, n + m, |i, j| {
-            if j < n {
-                C64::new(a[(i, j)], 0.0) - if i == j { lambda } else { C64::new(0.0, 0.0) }
-            } else {
-                C64::new(s.b()[(i, j - n)], 0.0)
-            }
-        });
-        // sigma_min of the tall [A - lambda I; C] through its conjugate transpose (n x (n + p)).
-        let ac = faer::Mat::<C64>::from_fn(n, n + p, |i, j| {
-            if j < n {
-                C64::new(a[(j, i)], 0.0) - if i == j { lambda.conj() } else { C64::new(0.0, 0.0) }
-            } else {
-                C64::new(s.c()[(j - n, i)], 0.0)
-            }
-        });
-        let cm = sigma_min_c(&ab)? / nb;
-        let om = sigma_min_c(&ac)? / nc;
+        let cm = pbh_margin(s.a(), s.b(), lambda, PbhSide::Controllability)? / nb;
+        let om = pbh_margin(s.a(), s.c(), lambda, PbhSide::Observability)? / nc;
         modes.push(ModeTest {
             eigenvalue: lambda,
             ctrb_margin: cm,

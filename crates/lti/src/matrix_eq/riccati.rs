@@ -147,51 +147,51 @@ fn care_residual(f: &Mat, quad: &Quad, q: &Mat, x: &Mat) -> (Mat, f64) {
     (res, if denom > 0.0 { abs / denom } else { abs })
 }
 
-/// Symplectic diagonal scaling `D = diag(d, 1/d)` of the Hamiltonian (powers of two, so exact), chosen to
-/// equilibrate `F`, `G` and `Q`: `F' = D^-1 F D`, `G' = D^-1 G D^-1`, `Q' = D Q D`, and the scaled solution is `X' = D X D`.
-fn symplectic_balance(f: &Mat, g: &Mat, q: &Mat) -> Vec<f64> {
-    let n = f.nrows();
-    let mut d = vec![1.0f64; n];
-    for _sweep in 0..20 {
-        let mut changed = false;
-        for i in 0..n {
-            // row/column norms of the Hamiltonian involving index i and n+i, under the current scaling
-            let mut c = 0.0; // column i of H scaled
-            let mut r = 0.0; // row i of H scaled
-            for k in 0..n {
-                if k != i {
-                    c += (f[(k, i)] * d[i] / d[k]).abs();
-                    r += (f[(i, k)] * d[k] / d[i]).abs();
-                }
-                c += (q[(k, i)] * d[k] * d[i]).abs();
-                r += (g[(i, k)] / (d[i] * d[k])).abs();
-            }
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            let mut s = 1.0;
-            let (mut cc, mut rr) = (c, r);
-            // scaling d_i by s multiplies the f-parts of c by s and of r by 1/s, the q part by s, the g part by 1/s
-            while cc < rr / 4.0 {
-                cc *= 2.0;
-                rr /= 2.0;
-                s *= 2.0;
-            }
-            while cc > rr * 4.0 {
-                cc /= 2.0;
-                rr *= 2.0;
-                s /= 2.0;
-            }
-            if s != 1.0 {
-                d[i] *= s;
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
+/// The Hamiltonian `[[F, -G], [-Q, -F^T]]` under the symplectic scaling `D = diag(d, 1/d)`, as a
+/// [`crate::balance::DiagonalScaling`]: scaling `d_i` by `s` multiplies the column norm of index `i` (its
+/// `F` and `Q` parts) by `s` and divides the row norm (its `F` and `G` parts) by `s`.
+struct ScaledHamiltonian<'a> {
+    f: &'a Mat,
+    g: &'a Mat,
+    q: &'a Mat,
+    d: Vec<f64>,
+}
+
+impl crate::balance::DiagonalScaling for ScaledHamiltonian<'_> {
+    fn coordinates(&self) -> usize {
+        self.f.nrows()
     }
-    d
+    fn norms(&self, i: usize) -> (f64, f64) {
+        let (f, g, q, d) = (self.f, self.g, self.q, &self.d);
+        let mut c = 0.0;
+        let mut r = 0.0;
+        for k in 0..f.nrows() {
+            if k != i {
+                c += (f[(k, i)] * d[i] / d[k]).abs();
+                r += (f[(i, k)] * d[k] / d[i]).abs();
+            }
+            c += (q[(k, i)] * d[k] * d[i]).abs();
+            r += (g[(i, k)] / (d[i] * d[k])).abs();
+        }
+        (c, r)
+    }
+    fn scale(&mut self, i: usize, s: f64) {
+        self.d[i] *= s;
+    }
+}
+
+/// Symplectic diagonal scaling `D = diag(d, 1/d)` of the Hamiltonian (powers of two, so exact), chosen by the
+/// workspace's one balancing kernel ([`crate::balance::diagonal_balance`]) to equilibrate `F`, `G` and `Q`:
+/// `F' = D^-1 F D`, `G' = D^-1 G D^-1`, `Q' = D Q D`, and the scaled solution is `X' = D X D`.
+fn symplectic_balance(f: &Mat, g: &Mat, q: &Mat) -> Vec<f64> {
+    let mut h = ScaledHamiltonian {
+        f,
+        g,
+        q,
+        d: vec![1.0; f.nrows()],
+    };
+    crate::balance::diagonal_balance(&mut h, 20);
+    h.d
 }
 
 /// Solves the CARE `0 = A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q` (`s = None` means `S = 0`).
@@ -551,33 +551,16 @@ fn care_core(f: &Mat, g: &Mat, q: &Mat, ab: Option<(&Mat, &Mat)>, quad: &Quad) -
     })
 }
 
-/// Smallest singular value of a complex matrix.
-fn sigma_min_c(m: &faer::Mat<C64>) -> f64 {
-    m.singular_values().ok().and_then(|s| s.last().copied()).unwrap_or(0.0)
-}
-
-/// PBH test: smallest singular value of `[A - lambda I, B]` (`rows = false`) or `[A - lambda I; C]` (`rows`).
+/// PBH margin of `lambda` ([`crate::analysis::pbh_margin`]): `[A - lambda I, B]` (`rows = false`) or
+/// `[A - lambda I; C]` (`rows`); 0 when the singular values fail (the diagnosis then names the mode).
 fn pbh(a: &Mat, bc: &Mat, lambda: C64, rows: bool) -> f64 {
-    let n = a.nrows();
-    let k = if rows { bc.nrows() } else { bc.ncols() };
-    let m = if rows {
-        faer::Mat::<C64>::from_fn(n + k, n, |i, j| {
-            if i < n {
-                C64::new(a[(i, j)], 0.0) - if i == j { lambda } else { C64::new(0.0, 0.0) }
-            } else {
-                C64::new(bc[(i - n, j)], 0.0)
-            }
-        })
+    use crate::analysis::{pbh_margin, PbhSide};
+    let side = if rows {
+        PbhSide::Observability
     } else {
-        faer::Mat::<C64>::from_fn(n, n + k, |i, j| {
-            if j < n {
-                C64::new(a[(i, j)], 0.0) - if i == j { lambda } else { C64::new(0.0, 0.0) }
-            } else {
-                C64::new(bc[(i, j - n)], 0.0)
-            }
-        })
+        PbhSide::Controllability
     };
-    sigma_min_c(&m)
+    pbh_margin(a, bc, lambda, side).unwrap_or(0.0)
 }
 
 fn fmt_c(l: C64) -> String {
