@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use cefas_lti::{linalg, Mat};
+use std::io::Write;
+
+use cefas_lti::problem_file::ProblemFile;
 use cefas_plant::params::PlantParams;
 
 use serde_json::Value;
@@ -47,82 +49,70 @@ pub fn read_config<T: serde::de::DeserializeOwned>(path: &Path) -> anyhow::Resul
     toml::from_str(&s).map_err(|e| input_error(format!("config {}: {e}", path.display())))
 }
 
-/// A float as JSON: non-finite values become `null`.
+/// A float as JSON: a number, or `"inf"`, `"-inf"`, `"nan"` (`cefas_lti::export::json_f64`).
 pub fn jf(x: f64) -> Value {
-    if x.is_finite() {
-        serde_json::json!(x)
-    } else {
-        Value::Null
+    cefas_lti::export::json_f64(x)
+}
+
+/// Ends the program on a failed write to standard output: quietly (exit 0) when the reader closed the pipe
+/// (`cefas lti step ... | head -1`), with exit code 1 otherwise.
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    eprintln!("error: writing to standard output: {e}");
+    std::process::exit(1);
+}
+
+/// Writes to standard output through one locked, buffered handle (see [`stdout_failed`] for a closed pipe).
+pub fn with_stdout(f: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) {
+    let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+    if let Err(e) = f(&mut w).and_then(|_| w.flush()) {
+        stdout_failed(e);
     }
 }
 
-/// Complex numbers as `[re, im]` pairs.
-pub fn jc(v: &[cefas_lti::C64]) -> Value {
-    Value::Array(v.iter().map(|c| serde_json::json!([jf(c.re), jf(c.im)])).collect())
+/// Prints text to standard output (`outln!` is the `println!` of the subcommands).
+pub fn out_str(s: &str) {
+    with_stdout(|w| w.write_all(s.as_bytes()));
 }
 
-/// Replaces every non-finite number in a JSON tree by `null` (serde_json already writes NaN as null; this is
-/// for values built by hand).
-pub fn sanitize(v: Value) -> Value {
-    match v {
-        Value::Array(a) => Value::Array(a.into_iter().map(sanitize).collect()),
-        Value::Object(o) => Value::Object(o.into_iter().map(|(k, v)| (k, sanitize(v))).collect()),
-        other => other,
-    }
+/// `println!` through [`out_str`]: a closed pipe ends the program quietly instead of panicking.
+macro_rules! outln {
+    () => { $crate::common::out_str("\n") };
+    ($($arg:tt)*) => { $crate::common::out_str(&format!("{}\n", format_args!($($arg)*))) };
 }
 
 /// Prints JSON, pretty.
 pub fn print_json(v: &Value) {
-    println!("{}", serde_json::to_string_pretty(v).unwrap_or_else(|_| "null".into()));
+    with_stdout(|w| {
+        serde_json::to_writer_pretty(&mut *w, v).map_err(std::io::Error::from)?;
+        writeln!(w)
+    });
 }
 
-/// Reads a JSON problem file.
-pub fn read_problem(path: &Path) -> anyhow::Result<serde_json::Map<String, Value>> {
-    let s = std::fs::read_to_string(path).map_err(|e| input_error(format!("cannot read {}: {e}", path.display())))?;
-    let v: Value =
-        serde_json::from_str(&s).map_err(|e| input_error(format!("{}: invalid JSON: {e}", path.display())))?;
-    match v {
-        Value::Object(o) => Ok(o),
-        _ => Err(input_error(format!(
-            "{}: expected a JSON object with matrix fields",
-            path.display()
+/// Refuses `--config` for a subcommand whose inputs are all in its own file or flags (`why` says where).
+pub fn no_config(common: &CommonArgs, cmd: &str, why: &str) -> anyhow::Result<()> {
+    match &common.config {
+        Some(p) => Err(input_error(format!(
+            "--config {}: `{cmd}` reads no scenario ({why})",
+            p.display()
         ))),
+        None => Ok(()),
     }
 }
 
-/// A matrix field: nested lists (row-major) or a number (1x1).
-pub fn field_mat(o: &serde_json::Map<String, Value>, key: &str, path: &Path) -> anyhow::Result<Option<Mat>> {
-    let Some(v) = o.get(key) else { return Ok(None) };
-    let bad = |why: String| input_error(format!("{}: field \"{key}\": {why}", path.display()));
-    if let Some(x) = v.as_f64() {
-        if !x.is_finite() {
-            return Err(bad("not a finite number".into()));
-        }
-        return Ok(Some(linalg::diag(&[x])));
+/// Refuses a count above `max`: `--name N: at most MAX (why)`.
+pub fn at_most(name: &str, n: usize, max: usize, why: &str) -> anyhow::Result<()> {
+    if n > max {
+        return Err(input_error(format!("{name} {n}: at most {max} ({why})")));
     }
-    let rows = v
-        .as_array()
-        .ok_or_else(|| bad("expected a matrix (list of rows) or a number".into()))?;
-    let mut out = Vec::with_capacity(rows.len());
-    for (i, r) in rows.iter().enumerate() {
-        let r = r.as_array().ok_or_else(|| bad(format!("row {i} is not a list")))?;
-        let mut row = Vec::with_capacity(r.len());
-        for (j, x) in r.iter().enumerate() {
-            row.push(
-                x.as_f64()
-                    .ok_or_else(|| bad(format!("entry [{i}][{j}] is not a number")))?,
-            );
-        }
-        out.push(row);
-    }
-    if out.is_empty() {
-        return Err(bad("empty matrix".into()));
-    }
-    linalg::from_rows(key, &out).map(Some).map_err(|e| bad(e.to_string()))
+    Ok(())
 }
 
-pub fn require(m: Option<Mat>, key: &str, path: &Path) -> anyhow::Result<Mat> {
-    m.ok_or_else(|| input_error(format!("{}: missing field \"{key}\"", path.display())))
+/// Reads a JSON problem file (`cefas riccati`, `cefas design`); errors name the file and the field.
+pub fn read_problem(path: &Path) -> anyhow::Result<ProblemFile> {
+    ProblemFile::read(path).map_err(|e| input_error(e.0))
 }
 
 /// Loads the plant parameters from `--params` or `--config` (the same TOML form); errors exit with code 2.
@@ -133,18 +123,4 @@ pub fn load_params(common: &CommonArgs, params: &Option<PathBuf>) -> anyhow::Res
         (None, None) => return Ok(PlantParams::default()),
     };
     PlantParams::from_file(path).map_err(|e| input_error(e.to_string()))
-}
-
-/// JSON of a tracking summary (`cefas train`'s `summary.json`, `cefas evaluate`).
-pub fn summary_json(s: &cefas_control::TrackingSummary) -> Value {
-    serde_json::json!({
-        "references": s.n,
-        "terminations": s.terminations,
-        "mean_steady_state_error_pct": jf(s.mean_steady_state_error_pct),
-        "max_steady_state_error_pct": jf(s.max_steady_state_error_pct),
-        "mean_iae": jf(s.mean_iae),
-        "mean_overshoot_pct": jf(s.mean_overshoot_pct),
-        "mean_settling_time_s": jf(s.mean_settling_time),
-        "settled": s.settled,
-    })
 }

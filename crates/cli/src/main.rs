@@ -1,8 +1,9 @@
 //! `cefas`: model, analyze, identify and control a continuous electric-field-assisted sintering line, and
 //! reproduce the thesis it comes from as one HTML report.
 
-mod cmd;
+#[macro_use]
 mod common;
+mod cmd;
 
 use clap::{Parser, Subcommand};
 

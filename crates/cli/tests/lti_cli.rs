@@ -80,7 +80,8 @@ fn analyze_tf71_reports_the_thesis_facts() {
 #[test]
 fn analyze_state_space_and_nulls() {
     let dir = tempfile::tempdir().unwrap();
-    // Unstable: step_info is all null; 1/(s - 1) has GM 1 at w = 0 and no gain crossover (PM null).
+    // Unstable: step_info is all "nan"; 1/(s - 1) has L(0) = -1: GM 1 and a gain crossover at w = 0 (PM 0 there,
+    // counted by the one margin routine, `AllMargins::minimum_with_endpoints`; it was null before issue 18).
     let m = write(
         &dir,
         "u.json",
@@ -90,8 +91,8 @@ fn analyze_state_space_and_nulls() {
     assert_eq!(code, 0, "{err}");
     let v = json(&out);
     assert_eq!(v["stable"], false);
-    assert!(v["step_info"]["rise_time"].is_null() && v["step_info"]["peak"].is_null());
-    assert!(v["margins"]["phase_margin"].is_null() && v["margins"]["pm_frequency"].is_null());
+    assert!(v["step_info"]["rise_time"] == "nan" && v["step_info"]["peak"] == "nan");
+    assert!(v["margins"]["phase_margin"] == 0.0 && v["margins"]["pm_frequency"] == 0.0);
     assert_eq!(v["ctrb_rank"], 1);
     // MIMO: no step_info/margins, dc_gain as a matrix.
     let m = write(

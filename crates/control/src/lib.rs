@@ -8,6 +8,8 @@
 #![doc = include_str!("../README.md")]
 
 pub mod controller;
+pub mod decouple;
+pub mod design_file;
 pub mod error;
 pub mod kalman;
 pub mod lqg;
@@ -16,6 +18,7 @@ pub mod metrics;
 pub mod mpc;
 pub mod pid;
 pub mod pidtune;
+pub mod pidtune_report;
 pub mod reference;
 pub mod sim;
 

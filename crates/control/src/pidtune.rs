@@ -324,7 +324,7 @@ pub fn analyze_loop(plant: &Tf, c: &PidGains) -> Result<LoopReport> {
     // w = 0; improper loops of an ideal derivative too).
     let loop_tf = Tf::new(&poly::mul(&cn, plant.num()), &poly::mul(&cd, plant.den()))?;
     let all = all_margins_tf(&loop_tf)?;
-    let min = all.minimum();
+    let min = all.minimum_with_endpoints();
     // The gain crossover at w = 0 (L(0) = -1), which python-control's lists leave out, is listed first.
     let mut crossings = all.pm_frequencies.clone();
     let mut phase_margins = all.phase_margins.clone();

@@ -215,6 +215,17 @@ impl EnvParams {
                 "must be at least sample_time",
             ));
         }
+        let steps = self.final_time / self.sample_time;
+        if steps > crate::limits::MAX_EPISODE_STEPS as f64 {
+            return Err(RlError::invalid(
+                "EnvParams.final_time",
+                self.final_time,
+                &format!(
+                    "final_time / sample_time = {steps:.3e} steps per episode, at most {}",
+                    crate::limits::MAX_EPISODE_STEPS
+                ),
+            ));
+        }
         if !(self.reference_min.is_finite()
             && self.reference_max.is_finite()
             && self.reference_min < self.reference_max)

@@ -15,10 +15,12 @@
 #![doc = include_str!("../README.md")]
 
 pub mod adam;
+pub mod bench;
 pub mod ddpg;
 pub mod env;
 pub mod error;
 pub mod evaluate;
+pub mod limits;
 pub mod mlp;
 pub mod noise;
 pub mod replay;

@@ -88,6 +88,12 @@ impl TrainParams {
         if self.window == 0 {
             return Err(RlError::invalid("TrainParams.window", 0, "must be positive"));
         }
+        crate::limits::at_most("TrainParams.max_episodes", self.max_episodes, crate::limits::MAX_EPISODES)?;
+        crate::limits::at_most(
+            "TrainParams.eval_references",
+            self.eval_references,
+            crate::limits::MAX_EVAL_REFERENCES,
+        )?;
         if self.checkpoint_every == 0 {
             return Err(RlError::invalid("TrainParams.checkpoint_every", 0, "must be positive"));
         }
@@ -555,7 +561,10 @@ impl<E: Env> Trainer<E> {
             Ok(u64::from_le_bytes(s.try_into().unwrap_or([0; 8])))
         };
         let hl = take_u64(&mut pos)? as usize;
-        let hb = bytes.get(pos..pos + hl).ok_or_else(|| err("truncated header".into()))?;
+        let hb = pos
+            .checked_add(hl)
+            .and_then(|end| bytes.get(pos..end))
+            .ok_or_else(|| err("truncated header".into()))?;
         let header: Header = serde_json::from_slice(hb).map_err(|e| err(format!("header: {e}")))?;
         pos += hl;
         if header.format != FORMAT {
@@ -577,8 +586,10 @@ impl<E: Env> Trainer<E> {
         let mut arrays = Vec::with_capacity(n_arrays);
         for _ in 0..n_arrays {
             let n = take_u64(&mut pos)? as usize;
-            let s = bytes
-                .get(pos..pos + 8 * n)
+            let s = n
+                .checked_mul(8)
+                .and_then(|len| pos.checked_add(len))
+                .and_then(|end| bytes.get(pos..end))
                 .ok_or_else(|| err("truncated array".into()))?;
             arrays.push(
                 s.chunks_exact(8)

@@ -2,17 +2,15 @@
 //!
 //! `cefas bench rl [--steps N] [--json]`: environment steps with one DDPG update each (thesis networks,
 //! minibatch 64) on the thesis environment over tf21_sys, after a warm-up of 1000 steps; the best of three
-//! repetitions. The peer is `tools/peers/sb3_ddpg.py` (Stable-Baselines3 DDPG on the same environment).
+//! repetitions (`cefas_rl::bench::ddpg_step_rate`; `--steps` at most 1e7). The peer is
+//! `tools/peers/sb3_ddpg.py` (Stable-Baselines3 DDPG on the same environment). `--config` is refused: the
+//! benchmark's only input is `--steps`.
 
-use std::time::Instant;
-
-use cefas_rl::{Agent, DdpgParams, Env, EnvParams, ThesisEnv};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use cefas_rl::bench::{ddpg_step_rate, MAX_BENCH_STEPS};
+use cefas_thesis::study::plants::study_plant;
 use serde_json::json;
 
-use crate::common::{input_error, jf, print_json, CommonArgs};
-use cefas_thesis::study::plants::study_plant;
+use crate::common::{at_most, input_error, jf, no_config, print_json, CommonArgs};
 
 /// Arguments of `cefas bench`.
 #[derive(Debug, clap::Args)]
@@ -30,7 +28,7 @@ enum What {
 /// Arguments of `cefas bench rl`.
 #[derive(Debug, clap::Args)]
 struct RlArgs {
-    /// Timed steps per repetition.
+    /// Timed steps per repetition (at most 10000000).
     #[arg(long, default_value_t = 20_000)]
     steps: usize,
     #[command(flatten)]
@@ -39,65 +37,37 @@ struct RlArgs {
 
 /// Runs `cefas bench`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    match args.what {
-        What::Rl(a) => bench_rl(a),
-    }
-}
-
-fn bench_rl(a: RlArgs) -> anyhow::Result<()> {
+    let What::Rl(a) = args.what;
+    no_config(&a.common, "bench rl", "its only input is --steps")?;
     if a.steps == 0 {
         return Err(input_error("--steps must be positive"));
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
-    let mut env = ThesisEnv::new(study_plant("tf21_sys")?.build()?, EnvParams::default())?;
-    let params = DdpgParams::default();
-    let mut agent = Agent::new(params.clone(), 3, 1, &mut rng)?;
-    let (mut o, mut o2, mut act) = ([0.0; 3], [0.0; 3], [0.0; 1]);
-    env.reset(&mut rng, &mut o)?;
-    let mut updates = 0u64;
-    let mut step = |env: &mut ThesisEnv<_>, agent: &mut Agent, rng: &mut ChaCha8Rng| -> anyhow::Result<()> {
-        agent.explore(&o, rng, &mut act);
-        let st = env.step(&act, &mut o2)?;
-        agent.remember(&o, &act, st.reward, &o2, st.terminated);
-        if agent.update(rng).is_some() {
-            updates += 1;
-        }
-        o = o2;
-        if st.terminated || st.truncated {
-            env.reset(rng, &mut o)?;
-        }
-        Ok(())
-    };
-    for _ in 0..1000 {
-        step(&mut env, &mut agent, &mut rng)?;
-    }
-    let mut rates = Vec::new();
-    for _ in 0..3 {
-        let t0 = Instant::now();
-        for _ in 0..a.steps {
-            step(&mut env, &mut agent, &mut rng)?;
-        }
-        rates.push(a.steps as f64 / t0.elapsed().as_secs_f64());
-    }
-    let best = rates.iter().cloned().fold(0.0, f64::max);
+    at_most(
+        "--steps",
+        a.steps,
+        MAX_BENCH_STEPS,
+        "three timed repetitions of that many steps",
+    )?;
+    let r = ddpg_step_rate(study_plant("tf21_sys")?.build()?, a.steps, 3)?;
     if a.common.json {
         print_json(&json!({
             "benchmark": "rl",
             "what": "environment steps with one DDPG update each (tf21_sys, thesis networks, minibatch 64)",
-            "steps_per_second": jf(best),
-            "microseconds_per_step": jf(1e6 / best),
-            "repetitions": rates.iter().map(|r| jf(*r)).collect::<Vec<_>>(),
+            "steps_per_second": jf(r.best),
+            "microseconds_per_step": jf(1e6 / r.best),
+            "repetitions": r.rates.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
             "steps": a.steps,
-            "minibatch": params.minibatch,
-            "updates": updates,
+            "minibatch": r.params.minibatch,
+            "updates": r.updates,
             "threads": 1,
         }));
     } else {
-        println!(
-            "rl: {best:.0} environment steps with one DDPG update each per second ({:.1} µs/step; tf21_sys, thesis \
+        outln!(
+            "rl: {:.0} environment steps with one DDPG update each per second ({:.1} µs/step; tf21_sys, thesis \
              networks, minibatch {}; best of 3 x {} steps)",
-            1e6 / best,
-            params.minibatch,
+            r.best,
+            1e6 / r.best,
+            r.params.minibatch,
             a.steps
         );
     }

@@ -8,11 +8,14 @@
 //! degrees). The line's output here is in MPa (cefas-plant's default gain 1e-6), so the thesis' line gains,
 //! which act on Pa, are multiplied by 1e6.
 
+use cefas_thesis::documents::table_5_2_json;
 use cefas_thesis::study::table_5_2::{rows, table, TABLE_KEYS};
 use serde::Deserialize;
-use serde_json::{json, Value};
 
-use crate::common::{input_error, jf, print_json, read_config, CommonArgs};
+use crate::common::{input_error, print_json, read_config, CommonArgs};
+
+/// Smallest controller sample time on the nonlinear line: its 3 s step run takes at most 3e5 samples.
+pub const MIN_TS: f64 = 1e-5;
 
 /// Arguments of `cefas compare`.
 #[derive(Debug, clap::Args)]
@@ -64,30 +67,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !(p0.is_finite() && p0 > 0.0) {
         return Err(input_error(format!("--pressure: must be positive, got {p0}")));
     }
-    if !(sp.is_finite() && sp != 0.0) {
-        return Err(input_error(format!("--step-percent: must be nonzero, got {sp}")));
+    if !(sp.is_finite() && sp != 0.0 && sp > -100.0 && sp <= 100.0) {
+        return Err(input_error(format!(
+            "--step-percent: must be nonzero, above -100 and at most 100 (the reference stays a positive pressure), got {sp}"
+        )));
     }
-    if !(ts.is_finite() && ts > 0.0) {
-        return Err(input_error(format!("--ts: must be positive, got {ts}")));
+    if !(ts.is_finite() && (MIN_TS..=1.0).contains(&ts)) {
+        return Err(input_error(format!(
+            "--ts: must be within {MIN_TS}..=1 s (the nonlinear line runs 3 s at it), got {ts}"
+        )));
     }
     let rows = rows(p0, sp, ts)?;
     match format.as_str() {
-        "json" => {
-            let v: Vec<Value> = rows
-                .iter()
-                .map(|r| {
-                    json!({
-                        "plant": r.plant, "controller": r.controller,
-                        "kp": r.gains.map(|g| jf(g.kp)), "ki": r.gains.map(|g| jf(g.ki)),
-                        "kd": r.gains.map(|g| jf(g.kd)), "n": r.gains.map(|g| jf(g.n())),
-                        "rise_time": jf(r.rise), "settling_time": jf(r.settling), "overshoot": jf(r.overshoot),
-                        "phase_margin": jf(r.phase_margin), "stable": r.stable, "note": r.note,
-                    })
-                })
-                .collect();
-            print_json(&json!({ "rows": v }));
-        }
-        "csv" => print!("{}", table(&rows).to_csv(Some(&TABLE_KEYS))?),
+        "json" => print_json(&table_5_2_json(&rows)),
+        "csv" => crate::common::out_str(&table(&rows).to_csv(Some(&TABLE_KEYS))?),
         _ => {
             let mut t = table(&rows);
             t.header = [
@@ -106,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             ]
             .map(String::from)
             .to_vec();
-            print!("{}", t.to_markdown());
+            crate::common::out_str(&t.to_markdown());
         }
     }
     Ok(())

@@ -1,22 +1,28 @@
 //! `cefas evaluate`: a trained policy beside PID and LQG on the same plant and references.
 //!
 //! ```text
-//! cefas evaluate --policy DIR --plant tf21_sys|tf71|tf051|line [--references N] [--seed N] [--json]
+//! cefas evaluate --policy DIR --plant tf21_sys|tf71|tf051|line [--references N] [--seed N] [--config FILE] [--json]
 //! ```
 //!
 //! The computation is `cefas_thesis::study::evaluate::evaluate_controllers`, the same that the report's
 //! comparison section runs: every controller in the one closed loop of `cefas-control` with the plant's loop
-//! settings, over the plant's time scale (stated in the output).
+//! settings, over the plant's time scale (stated in the output). The run's `config.json` passes the checks of
+//! `cefas train` (`TrainConfig::validate`) before anything runs; `--config` (TOML keys `plant`, `references`,
+//! `seed`) gives defaults that the flags override.
 
 use std::path::PathBuf;
 
 use cefas_rl::Policy;
+use cefas_thesis::documents::evaluation_json;
 use cefas_thesis::study::controllers::PolicyUnderTest;
 use cefas_thesis::study::evaluate::evaluate_controllers;
 use cefas_thesis::study::plants::{TrainConfig, EVAL_SEED};
-use serde_json::json;
+use serde::Deserialize;
 
-use crate::common::{input_error, jf, print_json, summary_json, CommonArgs};
+use crate::common::{at_most, input_error, print_json, read_config, CommonArgs};
+
+/// Most references of one evaluation (each runs every controller over the plant's time scale).
+pub const MAX_REFERENCES: usize = 1000;
 
 /// Arguments of `cefas evaluate`.
 #[derive(Debug, clap::Args)]
@@ -27,14 +33,23 @@ pub struct Args {
     /// Plant to evaluate on (default: the one the policy was trained on).
     #[arg(long)]
     pub plant: Option<String>,
-    /// Number of random references.
-    #[arg(long, default_value_t = 20)]
-    pub references: usize,
-    /// Seed of the references.
-    #[arg(long, default_value_t = EVAL_SEED)]
-    pub seed: u64,
+    /// Number of random references (default 20, at most 1000).
+    #[arg(long)]
+    pub references: Option<usize>,
+    /// Seed of the references (default 2024).
+    #[arg(long)]
+    pub seed: Option<u64>,
     #[command(flatten)]
     common: CommonArgs,
+}
+
+/// TOML keys of `cefas evaluate --config`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EvalConfig {
+    plant: Option<String>,
+    references: Option<usize>,
+    seed: Option<u64>,
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> anyhow::Result<T> {
@@ -45,20 +60,31 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> anyhow::
 
 /// Runs `cefas evaluate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let over: EvalConfig = match &args.common.config {
+        Some(p) => read_config(p)?,
+        None => EvalConfig::default(),
+    };
+    let n = args.references.or(over.references).unwrap_or(20);
+    let seed = args.seed.or(over.seed).unwrap_or(EVAL_SEED);
+    if n == 0 {
+        return Err(input_error("--references must be at least 1"));
+    }
+    at_most(
+        "--references",
+        n,
+        MAX_REFERENCES,
+        "each runs every controller over the plant's time scale",
+    )?;
     let cfg_path = args.policy.join("config.json");
     let cfg: TrainConfig = read_json(&cfg_path)?;
-    cfg.env
-        .validate()
-        .map_err(|e| input_error(format!("{}: {e}", cfg_path.display())))?;
+    cfg.validate()
+        .map_err(|e| input_error(format!("{}: {e:#}", cfg_path.display())))?;
     let pol_path = args.policy.join("policy.json");
     let policy: Policy = read_json(&pol_path)?;
     policy
         .validate()
         .map_err(|e| input_error(format!("{}: {e}", pol_path.display())))?;
-    let plant = args.plant.clone().unwrap_or_else(|| cfg.plant.clone());
-    if args.references == 0 {
-        return Err(input_error("--references must be at least 1"));
-    }
+    let plant = args.plant.or(over.plant).unwrap_or_else(|| cfg.plant.clone());
     let algo = match cfg.agent.algorithm {
         cefas_rl::Algorithm::Ddpg => "ddpg",
         cefas_rl::Algorithm::Td3 => "td3",
@@ -69,64 +95,49 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         policy,
         env: cfg.env.clone(),
     };
-    let ev = evaluate_controllers(&plant, args.references, args.seed, Some(&under_test))?;
+    let ev = evaluate_controllers(&plant, n, seed, Some(&under_test))?;
     if args.common.json {
-        let v = json!({
-            "plant": ev.plant,
-            "trained_on": cfg.plant,
-            "seed": args.seed,
-            "horizon_s": jf(ev.horizon_s),
-            "references": ev.references,
-            "controllers": ev.controllers.iter().map(|c| json!({
-                "name": c.name,
-                "label": c.label,
-                "note": c.note,
-                "summary": summary_json(&c.summary),
-                "rollouts": c.metrics.iter().map(|m| json!({
-                    "reference": jf(m.reference),
-                    "iae": jf(m.iae),
-                    "overshoot_pct": jf(m.overshoot_pct),
-                    "settling_time_s": m.settling_time.map(jf),
-                    "steady_state_error": jf(m.steady_state_error),
-                    "steady_state_error_pct": jf(m.steady_state_error_pct),
-                    "terminated": m.terminated,
-                })).collect::<Vec<_>>(),
-            })).collect::<Vec<_>>(),
-            "missing": ev.missing,
-        });
+        let mut v = evaluation_json(&ev);
+        v["trained_on"] = cfg.plant.clone().into();
+        v["seed"] = seed.into();
         print_json(&v);
-    } else {
-        println!(
-            "plant {} (policy trained on {}), {} references from seed {}, {} s per run",
-            ev.plant,
-            cfg.plant,
-            ev.references.len(),
-            args.seed,
-            ev.horizon_s
+        return Ok(());
+    }
+    outln!(
+        "plant {} (policy trained on {}), {} references from seed {seed}, {} s per run",
+        ev.plant,
+        cfg.plant,
+        ev.references.len(),
+        ev.horizon_s
+    );
+    outln!(
+        "{:<6} {:>6} {:>12} {:>12} {:>10} {:>12} {:>9}",
+        "",
+        "term.",
+        "mean sse %",
+        "max sse %",
+        "mean IAE",
+        "overshoot %",
+        "settled"
+    );
+    for c in &ev.controllers {
+        let s = &c.summary;
+        outln!(
+            "{:<6} {:>6} {:>12.3} {:>12.3} {:>10.1} {:>12.2} {:>9}",
+            c.name,
+            s.terminations,
+            s.mean_steady_state_error_pct,
+            s.max_steady_state_error_pct,
+            s.mean_iae,
+            s.mean_overshoot_pct,
+            s.settled
         );
-        println!(
-            "{:<6} {:>6} {:>12} {:>12} {:>10} {:>12} {:>9}",
-            "", "term.", "mean sse %", "max sse %", "mean IAE", "overshoot %", "settled"
-        );
-        for c in &ev.controllers {
-            let s = &c.summary;
-            println!(
-                "{:<6} {:>6} {:>12.3} {:>12.3} {:>10.1} {:>12.2} {:>9}",
-                c.name,
-                s.terminations,
-                s.mean_steady_state_error_pct,
-                s.max_steady_state_error_pct,
-                s.mean_iae,
-                s.mean_overshoot_pct,
-                s.settled
-            );
-        }
-        for c in &ev.controllers {
-            println!("{}: {}", c.name, c.note);
-        }
-        for m in &ev.missing {
-            println!("not compared: {m}");
-        }
+    }
+    for c in &ev.controllers {
+        outln!("{}: {}", c.name, c.note);
+    }
+    for m in &ev.missing {
+        outln!("not compared: {m}");
     }
     Ok(())
 }

@@ -6,17 +6,23 @@
 //! cefas input b3 [--seed S] [--out FILE]      # the thesis' script B.3 PRBS (1001 samples, Ts 0.1 s, ±10 V)
 //! ```
 //! The CSV has the columns `time,u` (`b3` adds `u_applied`, the sign-flipped copy the script feeds the actuator).
+//! Sizes are bounded: at most 1e7 samples (`--n` times `--periods`), a finite time column, at most as many
+//! sinusoids as grid frequencies in the band, at most 1e9 cosine evaluations over the multisine trials.
+//! `--config` is refused: a signal is given by its flags.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Result;
+use cefas_lti::export::csv_f64;
 use cefas_sysid::input::{multisine, prbs, rbs, rgs, B3Preset, InputOptions, SineData};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
 
-use crate::common::{input_error, print_json, CommonArgs};
+use crate::common::{at_most, input_error, no_config, print_json, with_stdout, CommonArgs};
+
+/// Most samples of one signal (`--n` times `--periods`).
+pub const MAX_SAMPLES: usize = 10_000_000;
 
 /// Arguments of `cefas input`.
 #[derive(Debug, clap::Args)]
@@ -103,8 +109,14 @@ fn pair(s: &str, what: &str) -> Result<[f64; 2]> {
 }
 
 fn options(a: &SignalArgs) -> Result<InputOptions> {
-    if !(a.ts.is_finite() && a.ts > 0.0) {
-        return Err(input_error(format!("--ts {}: must be positive", a.ts)));
+    no_config(&a.common, "input", "a signal is given by its flags")?;
+    let samples = a.n.saturating_mul(a.periods);
+    at_most("--n x --periods", samples, MAX_SAMPLES, "samples of the signal")?;
+    if !(a.ts.is_finite() && a.ts > 0.0 && (a.ts * samples as f64).is_finite()) {
+        return Err(input_error(format!(
+            "--ts {}: must be positive with a finite time column",
+            a.ts
+        )));
     }
     Ok(InputOptions {
         period: a.n,
@@ -115,22 +127,24 @@ fn options(a: &SignalArgs) -> Result<InputOptions> {
 }
 
 fn write(out: &Option<PathBuf>, ts: f64, cols: &[(&str, &[f64])]) -> Result<()> {
-    let mut text = String::from("time");
-    for (name, _) in cols {
-        text.push(',');
-        text.push_str(name);
-    }
-    text.push('\n');
-    for k in 0..cols[0].1.len() {
-        text.push_str(&format!("{}", k as f64 * ts));
-        for (_, c) in cols {
-            text.push_str(&format!(",{}", c[k]));
+    let body = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
+        let names: Vec<&str> = cols.iter().map(|c| c.0).collect();
+        writeln!(w, "time,{}", names.join(","))?;
+        for k in 0..cols[0].1.len() {
+            write!(w, "{}", csv_f64(k as f64 * ts))?;
+            for (_, c) in cols {
+                write!(w, ",{}", csv_f64(c[k]))?;
+            }
+            writeln!(w)?;
         }
-        text.push('\n');
-    }
+        Ok(())
+    };
     match out {
-        Some(p) => std::fs::write(p, text).map_err(|e| input_error(format!("cannot write {}: {e}", p.display())))?,
-        None => std::io::stdout().write_all(text.as_bytes())?,
+        Some(p) => std::fs::File::create(p)
+            .map(std::io::BufWriter::new)
+            .and_then(|mut f| body(&mut f).and_then(|_| std::io::Write::flush(&mut f)))
+            .map_err(|e| input_error(format!("cannot write {}: {e}", p.display())))?,
+        None => with_stdout(body),
     }
     Ok(())
 }
@@ -162,12 +176,33 @@ pub fn run(args: Args) -> Result<()> {
         }
         Kind::Multisine(s) => {
             let a = &s.signal;
+            let opts = options(a)?;
+            let skip = s.grid_skip.max(1);
+            let pi = std::f64::consts::PI;
+            let grid = (1..=a.n / 2)
+                .step_by(skip)
+                .map(|k| 2.0 * k as f64 / a.n as f64)
+                .filter(|w| *w >= opts.band[0] - 1e-12 / pi && *w <= opts.band[1] + 1e-12 / pi)
+                .count();
+            if grid > 0 && s.sinusoids > grid {
+                return Err(input_error(format!(
+                    "--sinusoids {}: at most {grid} (the grid frequencies 2 pi k / {} in the band, every {skip})",
+                    s.sinusoids, a.n
+                )));
+            }
+            let work = (s.trials as f64) * (a.n as f64) * (s.sinusoids as f64);
+            if work > 1e9 {
+                return Err(input_error(format!(
+                    "--trials {}: trials x n x sinusoids = {work:.3e} cosine evaluations, at most 1e9",
+                    s.trials
+                )));
+            }
             let sd = SineData {
                 n_sinusoids: s.sinusoids,
                 n_trials: s.trials,
                 grid_skip: s.grid_skip,
             };
-            let m = multisine(&options(a)?, &sd, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
+            let m = multisine(&opts, &sd, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
             write(&a.out, a.ts, &[("u", &m.u)])?;
             summary(
                 a.common.json,
@@ -176,6 +211,7 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
         Kind::B3(b) => {
+            no_config(&b.common, "input", "the B.3 preset is fixed")?;
             let s = B3Preset::default()
                 .generate(&mut ChaCha8Rng::seed_from_u64(b.seed))
                 .map_err(bad)?;

@@ -4,9 +4,11 @@
 //!   `controllable`, `observable`, `ctrb_rank`, `obsv_rank`, and for SISO models `step_info` (`rise_time`,
 //!   `settling_time`, `settling_min`, `settling_max`, `overshoot`, `undershoot`, `peak`, `peak_time`) and
 //!   `margins` (`gain_margin` as a ratio, `gm_frequency`, `phase_margin` in degrees, `pm_frequency`).
-//!   Non-finite values are `null`.
+//!   Non-finite values are `"inf"`, `"-inf"`, `"nan"`; a part that could not be computed is `{"error": ...}`
+//!   and `methods` names how each part was computed (`cefas_lti::export::analysis_json`).
 //! - `cefas lti step|impulse MODEL.json [--t-final T] [--dt DT] [--csv]`: the response (JSON
-//!   `{"t": [...], "y": [[[...]]]}` with `y[output][input][k]`, or CSV with one column per channel).
+//!   `{"t": [...], "y": [[[...]]], "diverged": false}` with `y[output][input][k]`, or CSV with one column per
+//!   channel); an unstable response that overflows says where (`diverged`, and a warning on stderr).
 //! - `cefas lti bode MODEL.json [--w-min W] [--w-max W] [--points N] [--csv]`: magnitude (absolute and dB)
 //!   and unwrapped phase per channel.
 //!
@@ -15,16 +17,15 @@
 
 use std::path::PathBuf;
 
-use cefas_lti::analysis;
+use cefas_lti::analysis::analyze_model;
+use cefas_lti::export::{analysis_json, bode_json, log_grid, time_response_json};
+use cefas_lti::export::{write_bode_csv, write_time_response_csv};
 use cefas_lti::response::freq::{bode, default_frequencies, default_frequencies_tf};
-use cefas_lti::response::margins::{margins, margins_tf, Margins};
-use cefas_lti::response::stepinfo::{stepinfo, stepinfo_tf, StepInfo, StepInfoOptions};
 use cefas_lti::response::time::{impulse, step, time_vector, ResponseKind};
-use cefas_lti::{Model, Ss};
+use cefas_lti::Model;
 use serde::Deserialize;
-use serde_json::{json, Value};
 
-use crate::common::{input_error, jc, jf, print_json, read_config, read_model, CommonArgs};
+use crate::common::{input_error, print_json, read_config, read_model, with_stdout, CommonArgs};
 
 /// Arguments of `cefas lti`.
 #[derive(Debug, clap::Args)]
@@ -128,97 +129,9 @@ fn lti_err(what: &str, e: cefas_lti::LtiError) -> anyhow::Error {
     anyhow::anyhow!("{what}: {e}")
 }
 
-fn step_info_json(si: &StepInfo) -> Value {
-    json!({
-        "rise_time": jf(si.rise_time),
-        "settling_time": jf(si.settling_time),
-        "settling_min": jf(si.settling_min),
-        "settling_max": jf(si.settling_max),
-        "overshoot": jf(si.overshoot),
-        "undershoot": jf(si.undershoot),
-        "peak": jf(si.peak),
-        "peak_time": jf(si.peak_time),
-    })
-}
-
-fn margins_json(m: &Margins) -> Value {
-    json!({
-        "gain_margin": jf(m.gain_margin),
-        "gm_frequency": jf(m.gm_frequency),
-        "phase_margin": jf(m.phase_margin),
-        "pm_frequency": jf(m.pm_frequency),
-    })
-}
-
-/// The analysis document of a model (what `cefas lti analyze` prints).
-pub fn analyze_value(model: &Model) -> anyhow::Result<Value> {
-    let ss: Ss = model.to_ss().map_err(|e| lti_err("realization", e))?;
-    let (poles, zeros, dc, stable) = match model {
-        Model::Tf(tf) => (
-            tf.poles().map_err(|e| lti_err("poles", e))?,
-            tf.zeros().map_err(|e| lti_err("zeros", e))?,
-            json!(jf(tf.dc_gain())),
-            tf.is_stable().map_err(|e| lti_err("stability", e))?,
-        ),
-        _ => {
-            let g = analysis::dc_gain(&ss).map_err(|e| lti_err("dc gain", e))?;
-            let dc = if ss.is_siso() {
-                jf(g[(0, 0)])
-            } else {
-                Value::Array(
-                    (0..g.nrows())
-                        .map(|i| Value::Array((0..g.ncols()).map(|j| jf(g[(i, j)])).collect()))
-                        .collect(),
-                )
-            };
-            (
-                ss.poles().map_err(|e| lti_err("poles", e))?,
-                analysis::zeros(&ss).map_err(|e| lti_err("zeros", e))?,
-                dc,
-                ss.is_stable().map_err(|e| lti_err("stability", e))?,
-            )
-        }
-    };
-    let cr = analysis::ctrb_rank(&ss, None).map_err(|e| lti_err("controllability rank", e))?;
-    let or = analysis::obsv_rank(&ss, None).map_err(|e| lti_err("observability rank", e))?;
-    let controllable = analysis::is_controllable(&ss).map_err(|e| lti_err("PBH controllability", e))?;
-    let observable = analysis::is_observable(&ss).map_err(|e| lti_err("PBH observability", e))?;
-    let mut out = json!({
-        "poles": jc(&poles),
-        "zeros": jc(&zeros),
-        "dc_gain": dc,
-        "stable": stable,
-        "controllable": controllable,
-        "observable": observable,
-        "ctrb_rank": cr.rank,
-        "obsv_rank": or.rank,
-        "n_states": ss.n_states(),
-        "n_inputs": ss.n_inputs(),
-        "n_outputs": ss.n_outputs(),
-        "ts": model.domain().ts(),
-    });
-    if ss.is_siso() {
-        let opts = StepInfoOptions::default();
-        let (si, m) = match model {
-            Model::Tf(tf) => (
-                stepinfo_tf(tf, &opts).map_err(|e| lti_err("stepinfo", e))?,
-                margins_tf(tf).map_err(|e| lti_err("margins", e))?,
-            ),
-            _ => (
-                stepinfo(&ss, &opts).map_err(|e| lti_err("stepinfo", e))?[0][0],
-                margins(&ss).map_err(|e| lti_err("margins", e))?,
-            ),
-        };
-        out["step_info"] = step_info_json(&si);
-        out["margins"] = margins_json(&m);
-    }
-    Ok(out)
-}
-
 fn analyze(a: AnalyzeArgs) -> anyhow::Result<()> {
     let _ = config(&a.common)?;
-    let model = read_model(&a.model)?;
-    print_json(&analyze_value(&model)?);
+    print_json(&analysis_json(&analyze_model(&read_model(&a.model)?)));
     Ok(())
 }
 
@@ -243,41 +156,14 @@ fn time_response(a: TimeArgs, kind: ResponseKind) -> anyhow::Result<()> {
         ResponseKind::Impulse => impulse(&ss, &t, false),
     }
     .map_err(|e| lti_err("response", e))?;
+    if let Some(d) = &r.divergence {
+        eprintln!("warning: {d}");
+    }
     if a.csv {
-        let mut header = vec!["t".to_string()];
-        for i in 0..ss.n_outputs() {
-            for j in 0..ss.n_inputs() {
-                header.push(format!("y{i}_u{j}"));
-            }
-        }
-        println!("{}", header.join(","));
-        for k in 0..t.len() {
-            let mut row = vec![format!("{}", t[k])];
-            for i in 0..ss.n_outputs() {
-                for j in 0..ss.n_inputs() {
-                    row.push(format!("{}", r.y[i][j][k]));
-                }
-            }
-            println!("{}", row.join(","));
-        }
+        with_stdout(|w| write_time_response_csv(&r, w));
     } else {
-        let y: Vec<Value> =
-            r.y.iter()
-                .map(|row| {
-                    Value::Array(
-                        row.iter()
-                            .map(|s| Value::Array(s.iter().map(|v| jf(*v)).collect()))
-                            .collect(),
-                    )
-                })
-                .collect();
-        print_json(&json!({
-            "kind": if kind == ResponseKind::Step { "step" } else { "impulse" },
-            "t": t.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
-            "y": y,
-            "n_outputs": ss.n_outputs(),
-            "n_inputs": ss.n_inputs(),
-        }));
+        let kind = if kind == ResponseKind::Step { "step" } else { "impulse" };
+        print_json(&time_response_json(kind, &r));
     }
     Ok(())
 }
@@ -308,44 +194,12 @@ fn bode_cmd(a: BodeArgs) -> anyhow::Result<()> {
             )));
         }
     }
-    let (lo, hi) = (w_min.log10(), w_max.log10());
-    let w: Vec<f64> = (0..n)
-        .map(|k| 10f64.powf(lo + (hi - lo) * k as f64 / (n - 1) as f64))
-        .collect();
+    let w = log_grid(w_min, w_max, n);
     let b = bode(&ss, &w).map_err(|e| lti_err("bode", e))?;
     if a.csv {
-        let mut header = vec!["w".to_string()];
-        for i in 0..ss.n_outputs() {
-            for j in 0..ss.n_inputs() {
-                header.push(format!("mag_y{i}_u{j}"));
-                header.push(format!("phase_deg_y{i}_u{j}"));
-            }
-        }
-        println!("{}", header.join(","));
-        for k in 0..w.len() {
-            let mut row = vec![format!("{}", w[k])];
-            for bi in &b {
-                for bij in bi {
-                    row.push(format!("{}", bij.mag[k]));
-                    row.push(format!("{}", bij.phase_deg[k]));
-                }
-            }
-            println!("{}", row.join(","));
-        }
+        with_stdout(|out| write_bode_csv(&w, &b, out));
     } else {
-        let mut channels = vec![];
-        for (i, bi) in b.iter().enumerate() {
-            for (j, bij) in bi.iter().enumerate() {
-                channels.push(json!({
-                    "output": i,
-                    "input": j,
-                    "mag": bij.mag.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
-                    "mag_db": bij.mag.iter().map(|v| jf(20.0 * v.log10())).collect::<Vec<_>>(),
-                    "phase_deg": bij.phase_deg.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
-                }));
-            }
-        }
-        print_json(&json!({"w": w, "channels": channels}));
+        print_json(&bode_json(&w, &b));
     }
     Ok(())
 }

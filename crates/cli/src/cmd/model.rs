@@ -4,13 +4,14 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use cefas_lti::{Ss, Tf};
+use cefas_lti::Tf;
 use cefas_plant::linearize::{linearize, trim};
-use cefas_plant::structure::{self, Structure};
+use cefas_plant::structure;
 use cefas_plant::{Actuator, ActuatorModelKind, Line, RollingModel};
+use cefas_thesis::documents::{complex_text as fmt_c, ss_json, structure_json, structure_text, tf_json, trim_json};
 use serde_json::{json, Value};
 
-use crate::common::{input_error, jc, jf, load_params, print_json, CommonArgs};
+use crate::common::{input_error, jf, load_params, print_json, CommonArgs};
 
 /// Arguments of `cefas model`.
 #[derive(Debug, clap::Args)]
@@ -64,62 +65,6 @@ pub struct LineArgs {
     target: f64,
 }
 
-fn tf_json(tf: &Tf) -> anyhow::Result<Value> {
-    Ok(json!({
-        "num": tf.num().iter().map(|&v| jf(v)).collect::<Vec<_>>(),
-        "den": tf.den().iter().map(|&v| jf(v)).collect::<Vec<_>>(),
-        "poles": jc(&tf.poles()?),
-        "zeros": jc(&tf.zeros()?),
-        "text": tf.to_string(),
-    }))
-}
-
-fn structure_json(s: &Structure, sys: &Ss) -> Value {
-    let lti = cefas_lti::analysis::pbh(sys).ok().map(|r| {
-        json!({
-            "controllable": r.controllable(),
-            "observable": r.observable(),
-            "min_ctrb_margin": jf(r.min_ctrb_margin()),
-            "min_obsv_margin": jf(r.min_obsv_margin()),
-            "tol": jf(r.tol),
-        })
-    });
-    // non-finite figures serialize as null
-    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
-    v["pbh_lti"] = lti.unwrap_or(Value::Null);
-    v
-}
-
-fn print_structure(s: &Structure) {
-    println!(
-        "naive rank: controllability {}/{} (cond {:.2e}), observability {}/{} (cond {:.2e})",
-        s.naive_controllability.rank,
-        s.n_states,
-        s.naive_controllability.condition,
-        s.naive_observability.rank,
-        s.n_states,
-        s.naive_observability.condition
-    );
-    println!(
-        "scaled rank (balanced, time-scaled, normalized): controllability {}/{} (cond {:.2e}), observability {}/{} \
-         (cond {:.2e})",
-        s.scaled_controllability.rank,
-        s.n_states,
-        s.scaled_controllability.condition,
-        s.scaled_observability.rank,
-        s.n_states,
-        s.scaled_observability.condition
-    );
-    println!("PBH per mode (relative margins, tol {:.0e}):", s.pbh_tol);
-    for m in &s.pbh {
-        println!(
-            "  {:>12.5e} {:+12.5e}j   ctrb {:.3e}   obsv {:.3e}",
-            m.eigenvalue[0], m.eigenvalue[1], m.controllability_margin, m.observability_margin
-        );
-    }
-    println!("minimal (controllable and observable): {}", s.minimal);
-}
-
 fn actuator(kind: ActuatorModelKind, a: ModelArgs) -> anyhow::Result<()> {
     let p = load_params(&a.common, &a.params)?;
     let act = Actuator::new(kind, &p.actuator).map_err(|e| input_error(e.to_string()))?;
@@ -135,14 +80,14 @@ fn actuator(kind: ActuatorModelKind, a: ModelArgs) -> anyhow::Result<()> {
         print_json(&json!({
             "model": if kind == ActuatorModelKind::Full { "actuator" } else { "actuator-reduced" },
             "states": act.state_names(),
-            "a": cefas_lti::linalg::to_rows(act.a()),
+            "a": cefas_lti::export::json_mat(act.a()),
             "ramp_slope_m_per_s_per_v": jf(act.ramp_slope()),
             "transfer_functions": outs,
             "structure": structure_json(&s, &sys),
         }));
         return Ok(());
     }
-    println!(
+    outln!(
         "{} actuator, states [{}]",
         if kind == ActuatorModelKind::Full {
             "7-state"
@@ -152,30 +97,14 @@ fn actuator(kind: ActuatorModelKind, a: ModelArgs) -> anyhow::Result<()> {
         act.state_names().join(", ")
     );
     for (n, tf) in names.iter().zip(&tfs) {
-        println!("\nvoltage -> {n}:\n{tf}");
-        println!("poles: {}", fmt_c(&tf.poles()?));
-        println!("zeros: {}", fmt_c(&tf.zeros()?));
+        outln!("\nvoltage -> {n}:\n{tf}");
+        outln!("poles: {}", fmt_c(&tf.poles()?));
+        outln!("zeros: {}", fmt_c(&tf.zeros()?));
     }
-    println!("\nramp slope (DC analysis): {:.6e} m/s per V", act.ramp_slope());
-    println!();
-    print_structure(&s);
+    outln!("\nramp slope (DC analysis): {:.6e} m/s per V", act.ramp_slope());
+    outln!();
+    crate::common::out_str(&structure_text(&s));
     Ok(())
-}
-
-fn fmt_c(v: &[cefas_lti::C64]) -> String {
-    if v.is_empty() {
-        return "none".into();
-    }
-    v.iter()
-        .map(|c| {
-            if c.im == 0.0 {
-                format!("{:.6e}", c.re)
-            } else {
-                format!("{:.6e}{:+.6e}j", c.re, c.im)
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 fn rolling(a: RollingArgs) -> anyhow::Result<()> {
@@ -193,7 +122,7 @@ fn rolling(a: RollingArgs) -> anyhow::Result<()> {
             );
             o.insert("units".into(), json!("SI: m, rad, Pa, N, N m, W"));
         }
-        print_json(&crate::common::sanitize(v));
+        print_json(&v);
         return Ok(());
     }
     let rows: [(&str, f64, &str); 21] = [
@@ -220,11 +149,11 @@ fn rolling(a: RollingArgs) -> anyhow::Result<()> {
         ("largest draft", m.max_draft(), "m"),
     ];
     for (n, v, u) in rows {
-        println!("{n:<26} {v:>14.6e} {u}");
+        outln!("{n:<26} {v:>14.6e} {u}");
     }
-    println!("\npressure over the arc (phi from the exit):");
+    outln!("\npressure over the arc (phi from the exit):");
     for (phi, p) in profile {
-        println!("  phi {phi:>10.6e} rad   p {p:>12.6e} Pa");
+        outln!("  phi {phi:>10.6e} rad   p {p:>12.6e} Pa");
     }
     Ok(())
 }
@@ -242,23 +171,14 @@ fn line(a: LineArgs) -> anyhow::Result<()> {
             "output": p.line.output.name(),
             "output_gain": jf(p.line.output_gain),
             "coupling": format!("{:?}", p.line.coupling),
-            "trim": {
-                "target": jf(t.target), "output": jf(t.output), "position": jf(t.position),
-                "voltage": jf(t.voltage), "gap": jf(t.gap), "slope": jf(t.slope),
-                "state": t.state.iter().map(|&v| jf(v)).collect::<Vec<_>>(),
-            },
-            "linear_model": {
-                "a": cefas_lti::linalg::to_rows(lin.a()),
-                "b": cefas_lti::linalg::to_rows(lin.b()),
-                "c": cefas_lti::linalg::to_rows(lin.c()),
-                "d": cefas_lti::linalg::to_rows(lin.d()),
-            },
+            "trim": trim_json(&t),
+            "linear_model": ss_json(&lin),
             "transfer_function": tf_json(&tf)?,
             "structure": structure_json(&s, &lin),
         }));
         return Ok(());
     }
-    println!(
+    outln!(
         "trim for {} = {} (x {}): position {:.6e} m, gap {:.6e} m, voltage {} V (the actuator holds any position at rest)",
         p.line.output.name(),
         t.target,
@@ -267,12 +187,12 @@ fn line(a: LineArgs) -> anyhow::Result<()> {
         t.gap,
         t.voltage
     );
-    println!("output slope dy/dx_L = {:.6e} per m", t.slope);
-    println!("\nlinearized line, voltage deviation -> output deviation:\n{tf}");
-    println!("poles: {}", fmt_c(&tf.poles()?));
-    println!("zeros: {}", fmt_c(&tf.zeros()?));
-    println!();
-    print_structure(&s);
+    outln!("output slope dy/dx_L = {:.6e} per m", t.slope);
+    outln!("\nlinearized line, voltage deviation -> output deviation:\n{tf}");
+    outln!("poles: {}", fmt_c(&tf.poles()?));
+    outln!("zeros: {}", fmt_c(&tf.zeros()?));
+    outln!();
+    crate::common::out_str(&structure_text(&s));
     Ok(())
 }
 

@@ -3,14 +3,13 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use cefas_control::pidtune::{self, LoopReport, MigoOptions, TuneResult};
-use cefas_control::sim::closed_loop_step_info;
+use cefas_control::pidtune::{self, TuneResult};
+use cefas_control::pidtune_report::{eval_json, loop_step_info, tune_by_method, tune_json};
 use cefas_control::{PidGains, PidType, TuneOptions};
 use cefas_lti::Tf;
 use serde::Deserialize;
-use serde_json::{json, Value};
 
-use crate::common::{input_error, jf, print_json, read_config, read_model, CommonArgs};
+use crate::common::{input_error, print_json, read_config, read_model, CommonArgs};
 
 /// Arguments of `cefas pid`.
 #[derive(Debug, clap::Args)]
@@ -121,41 +120,6 @@ fn siso_tf(path: &std::path::Path) -> anyhow::Result<Tf> {
     m.to_tf().map_err(|e| input_error(format!("{}: {e}", path.display())))
 }
 
-/// Margins and stability as JSON.
-fn report_json(r: &LoopReport) -> Value {
-    json!({
-        "stable": r.stable,
-        "crossover": jf(r.crossover),
-        "phase_margin": jf(r.phase_margin),
-        "gain_margin": jf(r.gain_margin),
-        "gain_margin_db": jf(20.0 * r.gain_margin.log10()),
-        "gain_margin_freq": jf(r.gain_margin_freq),
-        "ms": jf(r.ms),
-        "ms_freq": jf(r.ms_freq),
-        "gain_crossovers": r.gain_crossovers.iter().map(|&w| jf(w)).collect::<Vec<_>>(),
-        "closed_loop_rhp_poles": r.closed_loop_rhp_poles,
-        "open_loop_rhp_poles": r.open_loop_rhp_poles,
-        "encirclements": r.encirclements,
-    })
-}
-
-/// Step information of the closed loop `C G / (1 + C G)` as JSON (`null` when the loop is unstable); the
-/// steady state is the closed loop's DC gain.
-fn step_info_json(si: &Option<cefas_lti::response::StepInfo>, plant: &Tf, g: &PidGains) -> Value {
-    match si {
-        None => Value::Null,
-        Some(s) => json!({
-            "rise_time": jf(s.rise_time),
-            "settling_time": jf(s.settling_time),
-            "overshoot": jf(s.overshoot),
-            "undershoot": jf(s.undershoot),
-            "peak": jf(s.peak),
-            "peak_time": jf(s.peak_time),
-            "steady_state": cefas_control::sim::closed_loop(plant, g).map(|t| jf(t.dc_gain())).unwrap_or(Value::Null),
-        }),
-    }
-}
-
 fn tune(a: TuneArgs) -> anyhow::Result<()> {
     let cfg: TuneConfig = match &a.common.config {
         Some(p) => read_config(p)?,
@@ -177,89 +141,40 @@ fn tune(a: TuneArgs) -> anyhow::Result<()> {
     if let Some(m) = ms_max {
         opts.ms_max = m;
     }
-    let result: TuneResult = match method.as_str() {
-        "pidtune" => pidtune::pidtune(&plant, kind, &opts),
-        "migo" => {
-            let mut mo = MigoOptions::default();
-            if let Some(m) = ms_max {
-                mo.ms_max = m;
-            }
-            pidtune::migo(&plant, kind, &mo)
-        }
-        "simc" => {
-            let second = matches!(kind, PidType::PID | PidType::PIDF);
-            pidtune::half_rule(&plant, second).and_then(|m| {
-                let g = pidtune::simc(&m, None, second)?;
-                let report = pidtune::analyze_loop(&plant, &g)?;
-                Ok(TuneResult {
-                    kind,
-                    gains: g,
-                    design_crossover: f64::NAN,
-                    report,
-                    notes: vec![format!(
-                        "SIMC from the half rule: k = {:.4e}, tau1 = {:.4e}, tau2 = {:.4e}, theta = {:.4e}",
-                        m.k, m.tau1, m.tau2, m.theta
-                    )],
-                })
-            })
-        }
-        other => {
-            return Err(input_error(format!(
-                "--method: unknown `{other}` (pidtune, migo, simc)"
-            )))
-        }
-    }
-    .map_err(|e| match e {
-        cefas_control::ControlError::InvalidParameter { .. } => input_error(e.to_string()),
-        other => anyhow::Error::new(other),
-    })
-    .context("tuning failed")?;
-    let g = result.gains;
-    let si = closed_loop_step_info(&plant, &g, 20001).unwrap_or(None);
-    let r = &result.report;
+    let result: TuneResult = tune_by_method(&plant, kind, &method, &opts, ms_max)
+        .map_err(|e| match e {
+            cefas_control::ControlError::InvalidParameter { .. } => input_error(e.to_string()),
+            other => anyhow::Error::new(other),
+        })
+        .context("tuning failed")?;
+    let (g, r) = (result.gains, &result.report);
     if a.common.json {
-        let mut v = json!({
-            "type": kind.name(),
-            "method": method,
-            "kp": jf(g.kp),
-            "ki": jf(g.ki),
-            "kd": jf(g.kd),
-            "tf": jf(g.tf),
-            "n": jf(g.n()),
-            "crossover": jf(r.crossover),
-            "design_crossover": jf(result.design_crossover),
-            "phase_margin": jf(r.phase_margin),
-            "gain_margin": jf(r.gain_margin),
-            "ms": jf(r.ms),
-            "stable": r.stable,
-            "step_info": step_info_json(&si, &plant, &g),
-            "notes": result.notes,
-        });
-        v["margins"] = report_json(r);
-        print_json(&v);
+        print_json(&tune_json(&plant, &method, &result));
     } else {
-        println!("{} controller ({method}) for {}", kind.name(), a.model.display());
-        println!("kp            {:.6e}", g.kp);
-        println!("ki            {:.6e}", g.ki);
-        println!("kd            {:.6e}", g.kd);
-        println!("tf            {:.6e}", g.tf);
-        println!("crossover     {:.6e} rad/s", r.crossover);
-        println!("phase_margin  {:.3} deg", r.phase_margin);
-        println!(
+        outln!("{} controller ({method}) for {}", kind.name(), a.model.display());
+        outln!("kp            {:.6e}", g.kp);
+        outln!("ki            {:.6e}", g.ki);
+        outln!("kd            {:.6e}", g.kd);
+        outln!("tf            {:.6e}", g.tf);
+        outln!("crossover     {:.6e} rad/s", r.crossover);
+        outln!("phase_margin  {:.3} deg", r.phase_margin);
+        outln!(
             "gain_margin   {:.4e} ({:.2} dB)",
             r.gain_margin,
             20.0 * r.gain_margin.log10()
         );
-        println!("ms            {:.4}", r.ms);
-        println!("stable        {}", r.stable);
-        if let Some(s) = si {
-            println!(
+        outln!("ms            {:.4}", r.ms);
+        outln!("stable        {}", r.stable);
+        if let Some(s) = loop_step_info(&plant, &g) {
+            outln!(
                 "step          rise {:.4e} s, settling {:.4e} s, overshoot {:.2} %",
-                s.rise_time, s.settling_time, s.overshoot
+                s.rise_time,
+                s.settling_time,
+                s.overshoot
             );
         }
         for n in &result.notes {
-            println!("note: {n}");
+            outln!("note: {n}");
         }
     }
     Ok(())
@@ -277,31 +192,26 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let n = a.n.or(cfg.n).unwrap_or(if kd == 0.0 { 0.0 } else { 100.0 });
     let g = PidGains::with_n(kp, ki, kd, n).map_err(|e| input_error(e.to_string()))?;
     let rep = pidtune::analyze_loop(&plant, &g).map_err(|e| input_error(e.to_string()))?;
-    let si = if g.is_proper() {
-        closed_loop_step_info(&plant, &g, 20001)?
-    } else {
-        None
-    };
+    let si = loop_step_info(&plant, &g);
     if a.common.json {
-        print_json(&json!({
-            "kp": jf(g.kp), "ki": jf(g.ki), "kd": jf(g.kd), "n": jf(g.n()), "tf": jf(g.tf),
-            "stable": rep.stable,
-            "step_info": step_info_json(&si, &plant, &g),
-            "margins": report_json(&rep),
-        }));
+        print_json(&eval_json(&plant, &g, &rep));
     } else {
-        println!("stable        {}", rep.stable);
+        outln!("stable        {}", rep.stable);
         match si {
-            Some(s) => println!(
+            Some(s) => outln!(
                 "step_info     rise {:.4e} s, settling {:.4e} s, overshoot {:.2} %, peak {:.4} at {:.4e} s",
-                s.rise_time, s.settling_time, s.overshoot, s.peak, s.peak_time
+                s.rise_time,
+                s.settling_time,
+                s.overshoot,
+                s.peak,
+                s.peak_time
             ),
-            None => println!(
+            None => outln!(
                 "step_info     none (closed loop unstable: {} RHP poles)",
                 rep.closed_loop_rhp_poles
             ),
         }
-        println!(
+        outln!(
             "margins       gm {:.4e} ({:.2} dB) at {:.4e} rad/s, pm {:.3} deg at {:.4e} rad/s, Ms {:.4}",
             rep.gain_margin,
             20.0 * rep.gain_margin.log10(),

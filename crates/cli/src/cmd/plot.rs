@@ -145,7 +145,7 @@ pub fn run(args: Args) -> Result<()> {
             "png": files.png.display().to_string(),
         }));
     } else {
-        println!("wrote {} and {}", files.svg.display(), files.png.display());
+        outln!("wrote {} and {}", files.svg.display(), files.png.display());
     }
     Ok(())
 }

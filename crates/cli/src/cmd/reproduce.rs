@@ -66,9 +66,9 @@ pub fn run(args: Args) -> Result<()> {
                 Outcome::Pending(_) => "pending (not in this build)".to_string(),
                 Outcome::Failed(err) => format!("FAILED: {}", err.lines().next().unwrap_or("")),
             };
-            println!("{:<16} {:>7.2} s  {w}", e.id, e.seconds);
+            outln!("{:<16} {:>7.2} s  {w}", e.id, e.seconds);
         }
-        println!("wrote {}", run.index.display());
+        outln!("wrote {}", run.index.display());
     }
     if run.failed() > 0 {
         anyhow::bail!(

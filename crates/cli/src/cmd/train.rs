@@ -11,7 +11,11 @@
 //! defaults use 5) the deterministic policy is evaluated every K episodes on those references (`eval.csv`) and the
 //! best one is delivered as `policy.json` (the last actor is `policy_final.json`). `--resume` continues from
 //! `DIR/checkpoint.bin` with the configuration in `DIR/config.json`; the result is bit-identical to an
-//! uninterrupted run, best policy included.
+//! uninterrupted run, best policy included. `--resume` refuses `--config` (the run's configuration is its
+//! `config.json`, checked as `cefas evaluate` checks it) and an `--episodes` below the episodes already done.
+//! Sizes are bounded (`cefas_rl::limits`: steps per episode, widths, minibatch, buffer, episodes): beyond a
+//! limit the configuration is refused naming the field; training shows its progress and Ctrl-C leaves the last
+//! checkpoint.
 //!
 //! The TOML config overrides the plant's defaults key by key:
 //! ```toml
@@ -31,7 +35,9 @@ use cefas_rl::{RunOptions, StopReason, ThesisEnv, ThesisEvaluator, Trainer};
 use cefas_thesis::study::plants::{resolve_config, study_plant, TrainConfig, EVAL_SEED};
 use serde_json::json;
 
-use crate::common::{input_error, jf, print_json, summary_json, CommonArgs};
+use cefas_thesis::documents::summary_json;
+
+use crate::common::{input_error, jf, no_config, print_json, CommonArgs};
 
 /// Arguments of `cefas train`.
 #[derive(Debug, clap::Args)]
@@ -69,6 +75,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     study_plant(&args.plant)?;
     let out_given = args.out.clone();
     let (config, trainer_start) = if args.resume {
+        no_config(&args.common, "train --resume", "the run continues with DIR/config.json")?;
         let dir = out_given
             .clone()
             .ok_or_else(|| input_error("--resume needs --out DIR"))?;
@@ -88,8 +95,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if let Some(n) = args.episodes {
             c.train.max_episodes = n;
         }
+        c.validate()
+            .map_err(|e| input_error(format!("{}: {e:#}", cfg_path.display())))?;
         let env = ThesisEnv::new(study_plant(&c.plant)?.build()?, c.env.clone())?;
-        let mut t = Trainer::resume(env, &dir.join("checkpoint.bin"), Some(c.train.clone()))?;
+        let ckpt = dir.join("checkpoint.bin");
+        let mut t = Trainer::resume(env, &ckpt, Some(c.train.clone())).map_err(|e| input_error(e.to_string()))?;
+        if t.log.len() > c.train.max_episodes {
+            return Err(input_error(format!(
+                "--episodes {}: the run in {} has {} episodes done; give at least that many",
+                c.train.max_episodes,
+                dir.display(),
+                t.log.len()
+            )));
+        }
         t.set_evaluator(Box::new(evaluator(&c)?));
         (c, t)
     } else {
@@ -157,7 +175,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.common.json {
         print_json(&summary);
     } else {
-        println!(
+        outln!(
             "{}: {} episodes ({} steps) in {:.1} s, final average reward {:.1}; 20 references: {} terminations, \
              mean steady-state error {:.2} %; weights {:016x}; written to {}",
             config.plant,

@@ -753,6 +753,12 @@ pub fn time_vector(sys: &Ss, t_final: Option<f64>, dt: Option<f64>, kind: Respon
             Some(t) => t,
             None => default_horizon(sys, kind)?.0,
         };
+        if t_final.is_some() && tfinal / ts > 1e7 {
+            return Err(LtiError::invalid(
+                "t_final",
+                format!("t_final / ts = {:.3e} samples is too many (at most 1e7)", tfinal / ts),
+            ));
+        }
         let npts = match t_final {
             Some(t) => (t / ts + 1e-9).floor() as usize + 1,
             None => ((tfinal / ts).ceil() as usize + 1).clamp(20, 5000),

@@ -58,7 +58,10 @@ impl Cell {
         match self {
             Cell::Text(s) => s.clone(),
             Cell::Num(v) => {
-                if v.is_finite() {
+                if v.is_finite() && v.fract() == 0.0 && v.abs() < 9.007_199_254_740_992e15 {
+                    // a count or an integer-valued figure as an integer (`20`, not `2e1`)
+                    format!("{}", *v as i64)
+                } else if v.is_finite() {
                     format!("{v:e}")
                 } else if v.is_nan() {
                     "NaN".into()

@@ -122,3 +122,18 @@ pub fn evaluation_env(plant: &str) -> Result<EnvParams> {
     env.final_time = entry.time_scale_s;
     Ok(env)
 }
+
+impl TrainConfig {
+    /// The checks `cefas train` makes before it trains, for a configuration read from a file (a run's
+    /// `config.json` given to `cefas evaluate` or `cefas train --resume`): a study plant, an environment that
+    /// fits it (`EnvParams::validate`, one input, `output_index` among its outputs, at most
+    /// `cefas_rl::limits::MAX_EPISODE_STEPS` steps per episode), and valid, bounded agent and training
+    /// options. Every failure is an [`InputError`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        let input = |e: cefas_rl::RlError| anyhow::Error::new(InputError(e.to_string()));
+        let plant = study_plant(&self.plant)?.build()?;
+        cefas_rl::ThesisEnv::new(plant, self.env.clone()).map_err(input)?;
+        self.agent.validate().map_err(input)?;
+        self.train.validate().map_err(input)
+    }
+}
