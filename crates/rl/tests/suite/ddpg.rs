@@ -1,7 +1,7 @@
 //! The agent: thesis network sizes, soft update of the targets, TD3's delayed actor, parameter validation, and a
 //! short seeded learning test (deterministic: fixed seed, asserts improvement).
 
-mod common_plants;
+use crate::common_plants;
 
 use cefas_rl::evaluate::rollout;
 use cefas_rl::train::{RunOptions, TrainParams, Trainer};

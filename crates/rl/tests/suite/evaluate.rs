@@ -1,7 +1,7 @@
 //! Evaluation: the policy run as a controller (`PolicyRuntime`) in the one closed loop of `cefas-control`
 //! reproduces the training environment's episode exactly (same voltages, same pressures, bit for bit).
 
-mod common_plants;
+use crate::common_plants;
 
 use cefas_rl::evaluate::rollout;
 use cefas_rl::{Agent, DdpgParams, Env, EnvParams, Policy, PolicyRuntime, ThesisEnv};

@@ -7,7 +7,7 @@ use serde_json::Value;
 
 /// The parsed fixture file.
 pub fn fixture() -> Value {
-    let s = include_str!("../data/analysis_fixtures.json");
+    let s = include_str!("../../data/analysis_fixtures.json");
     serde_json::from_str(s).expect("fixture parses")
 }
 

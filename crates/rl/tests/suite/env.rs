@@ -1,6 +1,6 @@
 //! The thesis environment: eq. 4.1 term by term, termination, truncation, reset range, observation order.
 
-mod common_plants;
+use crate::common_plants;
 
 use cefas_rl::env::{Env, EnvParams, RewardParams, ThesisEnv};
 use rand::SeedableRng;

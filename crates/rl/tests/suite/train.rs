@@ -1,7 +1,7 @@
 //! Training: bit-identical runs for the same seed, and a killed run resumed from its last checkpoint ends with the
 //! same networks and log as an uninterrupted one.
 
-mod common_plants;
+use crate::common_plants;
 
 use cefas_rl::train::{RunOptions, StopReason, TrainParams, Trainer};
 use cefas_rl::{DdpgParams, EnvParams, ThesisEnv};
