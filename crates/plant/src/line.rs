@@ -193,6 +193,7 @@ pub fn select(output: LineOutput, s: &RollingState, position: f64) -> f64 {
         LineOutput::Torque => s.torque,
         LineOutput::Power => s.power,
         LineOutput::Position => position,
+        LineOutput::ExitBranchBitePressure => s.exit_branch_bite_pressure,
     }
 }
 

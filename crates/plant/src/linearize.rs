@@ -52,9 +52,13 @@ pub fn trim(line: &Line, target: f64) -> Result<Trim> {
     let stroke = line.actuator().actuator().params().stroke_m;
     let g = line.gap_reference();
     let offset = rp.entry_thickness_m - g; // draft = x_L + offset
-    let x_max = stroke
-        .min(g * (1.0 - 1e-12))
-        .min((line.rolling().max_draft() - offset) * (1.0 - 1e-12));
+                                           // Without a bite condition (preset thesis-as-run) the draft is limited only by the stroke and the gap.
+    let bite_limit = if rp.bite_condition {
+        (line.rolling().max_draft() - offset) * (1.0 - 1e-12)
+    } else {
+        f64::INFINITY
+    };
+    let x_max = stroke.min(g * (1.0 - 1e-12)).min(bite_limit);
     let f = |x: f64| line.output_at_position(x).map(|y| y - target);
     let (mut lo, mut hi) = (0.0, x_max);
     let (flo, fhi) = (f(lo)?, f(hi)?);

@@ -47,6 +47,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{PlantError, Result};
 
+/// The preset "thesis as run" (`crates/plant/presets/thesis-as-run.toml`).
+pub const THESIS_AS_RUN_TOML: &str = include_str!("../presets/thesis-as-run.toml");
+
 /// Hot-rolling parameters (table 3.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -69,6 +72,35 @@ pub struct RollingParams {
     pub strength_coefficient_pa: f64,
     /// Simpson panels per branch (entry, exit) for the integrated force. Default 64.
     pub quadrature_panels: usize,
+    /// The average flow stress law (default: the textbook power law, `model-notes.md`).
+    pub flow_law: FlowLaw,
+    /// Whether the rolls refuse a bite `alpha > atan(mu)` (default `true`). The thesis' model has no bite
+    /// condition; its preset "thesis as run" turns it off, and a pass whose neutral point leaves the arc then
+    /// takes the entry branch over the whole arc (the lower of the two branches).
+    pub bite_condition: bool,
+}
+
+/// The average flow stress `Ybar_f` of a pass of true strain `eps` (thesis eq. 3.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowLaw {
+    /// `Ybar_f = k eps^n / (n + 1)`: the textbook mean of `Y = k eps^n` over the pass (Kalpakjian & Schmid), the
+    /// reading `model-notes.md` prescribes.
+    #[default]
+    PowerLaw,
+    /// `Ybar_f = k eps / (n + 1)`: what the thesis writes (eq. 3.4, `k eps_f/(n+1)`) and script B.1 computes
+    /// (`Yf = k*(eps/(n+1))`), linear in the strain.
+    ThesisLinear,
+}
+
+impl FlowLaw {
+    /// The average flow stress (Pa) for strength coefficient `k` (Pa), hardening exponent `n` and strain `eps`.
+    pub fn mean_flow_stress(self, k: f64, n: f64, strain: f64) -> f64 {
+        match self {
+            FlowLaw::PowerLaw => crate::rolling::power_law_mean_flow_stress(k, n, strain),
+            FlowLaw::ThesisLinear => k * strain.max(0.0) / (n + 1.0),
+        }
+    }
 }
 
 impl Default for RollingParams {
@@ -83,6 +115,8 @@ impl Default for RollingParams {
             hardening_exponent: 0.25,
             strength_coefficient_pa: 500e6,
             quadrature_panels: 64,
+            flow_law: FlowLaw::PowerLaw,
+            bite_condition: true,
         }
     }
 }
@@ -162,6 +196,9 @@ pub enum LineOutput {
     Power,
     /// Actuator load position `x_L` (m).
     Position,
+    /// The exit-branch pressure of eq. 3.5 evaluated at the bite, `p_f(alpha) = Y' (h_0/h_f) e^{mu H_0}` (Pa):
+    /// the output the thesis' PID loop was tuned on (preset "thesis as run").
+    ExitBranchBitePressure,
 }
 
 impl LineOutput {
@@ -174,6 +211,7 @@ impl LineOutput {
             LineOutput::Torque => "torque",
             LineOutput::Power => "power",
             LineOutput::Position => "position",
+            LineOutput::ExitBranchBitePressure => "exit_branch_bite_pressure",
         }
     }
 }
@@ -393,6 +431,25 @@ impl PlantParams {
     /// The parameters as TOML (round-trips through [`PlantParams::from_toml_str`]).
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Names of the built-in parameter presets ([`PlantParams::preset`]).
+    pub const PRESETS: [&'static str; 2] = ["default", "thesis-as-run"];
+
+    /// A built-in preset by name: `default` (tables 3.1 and 3.2) or `thesis-as-run` (the file
+    /// `crates/plant/presets/thesis-as-run.toml`: the actuator with script B.1's 20 kg load, the flow law linear in
+    /// the strain, `h_e = 0.5` m, no bite condition, the exit-branch pressure at the bite as output; each value
+    /// with the thesis line it comes from in the file). An unknown name is an error listing the names.
+    pub fn preset(name: &str) -> Result<Self> {
+        match name {
+            "default" => Ok(PlantParams::default()),
+            "thesis-as-run" => Self::from_toml_str(THESIS_AS_RUN_TOML),
+            other => Err(PlantError::param(
+                "preset",
+                other,
+                format!("unknown preset; the presets are {}", Self::PRESETS.join(", ")),
+            )),
+        }
     }
 
     /// Validates every section.

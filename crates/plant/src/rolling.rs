@@ -73,6 +73,8 @@ pub struct RollingState {
     pub mean_pressure_closed_form: f64,
     /// Peak pressure, at the neutral point (Pa).
     pub peak_pressure: f64,
+    /// The exit-branch pressure of eq. 3.5 at the bite, `Y' (h_0/h_f) e^{mu H_0}` (Pa).
+    pub exit_branch_bite_pressure: f64,
     /// Roll radius `R` (m).
     pub roll_radius: f64,
     /// Friction coefficient `mu`.
@@ -101,6 +103,7 @@ impl RollingState {
             mean_pressure: 0.0,
             mean_pressure_closed_form: 0.0,
             peak_pressure: 0.0,
+            exit_branch_bite_pressure: 0.0,
             roll_radius: p.roll_radius_m,
             friction: p.friction,
         }
@@ -214,9 +217,20 @@ impl RollingModel {
         }
         let dh = h0 - h_f;
         let strain = (dh / h_f).ln_1p();
-        let flow = power_law_mean_flow_stress(p.strength_coefficient_pa, p.hardening_exponent, strain);
+        let flow = p
+            .flow_law
+            .mean_flow_stress(p.strength_coefficient_pa, p.hardening_exponent, strain);
         let yp = 2.0 / 3f64.sqrt() * flow;
-        let hill = friction_hill(h0, h_f, p.roll_radius_m, p.friction, p.width(), yp, p.quadrature_panels)?;
+        let hill = friction_hill_with(
+            h0,
+            h_f,
+            p.roll_radius_m,
+            p.friction,
+            p.width(),
+            yp,
+            p.quadrature_panels,
+            p.bite_condition,
+        )?;
         let (r, mu, w, l) = (p.roll_radius_m, p.friction, p.width(), hill.contact_length);
         let alpha = hill.bite_angle;
         let phi_n = hill.neutral_angle;
@@ -245,6 +259,7 @@ impl RollingModel {
             mean_pressure: force / (w * l),
             mean_pressure_closed_form: force_cf / (w * l),
             peak_pressure: hill.peak_pressure,
+            exit_branch_bite_pressure: hill.exit_branch_bite_pressure,
             roll_radius: r,
             friction: mu,
         })
@@ -270,6 +285,8 @@ pub struct FrictionHill {
     pub force: f64,
     /// Peak (neutral-point) pressure (Pa).
     pub peak_pressure: f64,
+    /// The exit-branch pressure of eq. 3.5 at the bite, `Y' (h_0/h_f) e^{mu H_0}` (Pa).
+    pub exit_branch_bite_pressure: f64,
 }
 
 /// The slab-method friction hill (module documentation) for entry thickness `h0 > h_f > 0`, roll radius `r`,
@@ -279,11 +296,28 @@ pub struct FrictionHill {
 /// line (temperature- and rate-dependent porous flow stress) both call it. Errors: [`PlantError::BiteRefused`]
 /// when `alpha > atan(mu)`, [`PlantError::NoNeutralPoint`] when the rolls slip.
 pub fn friction_hill(h0: f64, h_f: f64, r: f64, mu: f64, w: f64, yp: f64, panels: usize) -> Result<FrictionHill> {
+    friction_hill_with(h0, h_f, r, mu, w, yp, panels, true)
+}
+
+/// [`friction_hill`] with the bite condition optional. Without it (`bite_condition = false`, the thesis'
+/// model) a bite beyond `atan(mu)` is integrated as any other, and when the neutral point leaves the arc
+/// (`H_n <= 0`) the entry branch, then the lower of the two everywhere, holds over the whole arc (neutral point
+/// at the exit).
+pub fn friction_hill_with(
+    h0: f64,
+    h_f: f64,
+    r: f64,
+    mu: f64,
+    w: f64,
+    yp: f64,
+    panels: usize,
+    bite_condition: bool,
+) -> Result<FrictionHill> {
     let dh = h0 - h_f;
     // 1 - cos(alpha) = 2 sin^2(alpha/2): accurate for tiny drafts too.
     let alpha = 2.0 * (dh / (4.0 * r)).sqrt().min(1.0).asin();
     let max_angle = mu.atan();
-    if alpha > max_angle {
+    if bite_condition && alpha > max_angle {
         return Err(PlantError::BiteRefused {
             draft: dh,
             bite_angle: alpha,
@@ -296,13 +330,13 @@ pub fn friction_hill(h0: f64, h_f: f64, r: f64, mu: f64, w: f64, yp: f64, panels
     let big_h = |phi: f64| 2.0 * s * (s * phi).atan();
     let h0_big = big_h(alpha);
     let hn = 0.5 * h0_big - strain / (2.0 * mu);
-    if hn <= 0.0 {
+    if hn <= 0.0 && bite_condition {
         return Err(PlantError::NoNeutralPoint {
             mu_h0: mu * h0_big,
             strain,
         });
     }
-    let phi_n = (hn / (2.0 * s)).tan() / s;
+    let phi_n = if hn > 0.0 { (hn / (2.0 * s)).tan() / s } else { 0.0 };
     let h_of = |phi: f64| h_f + 2.0 * r * (1.0 - phi.cos());
     let exit = |phi: f64| yp * h_of(phi) / h_f * (mu * big_h(phi)).exp();
     let entry = |phi: f64| yp * h_of(phi) / h0 * (mu * (h0_big - big_h(phi))).exp();
@@ -312,6 +346,7 @@ pub fn friction_hill(h0: f64, h_f: f64, r: f64, mu: f64, w: f64, yp: f64, panels
         neutral_angle: phi_n,
         contact_length: (r * dh).sqrt(),
         force: w * r * integral,
-        peak_pressure: exit(phi_n),
+        peak_pressure: if hn > 0.0 { exit(phi_n) } else { entry(0.0) },
+        exit_branch_bite_pressure: exit(alpha),
     })
 }

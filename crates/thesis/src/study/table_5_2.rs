@@ -134,6 +134,47 @@ pub fn line_row(line0: &Line, x0: &[f64], p0: f64, step: f64, ts: f64, who: &str
     run().unwrap_or_else(|e| failed_row("line (nonlinear)", who, format!("simulation failed: {e:#}")))
 }
 
+/// The trim pressure of the "thesis as run" loop (MPa): the operating point at which the reconstruction in the
+/// issue "The thesis as it was run" (python-control, a search over the readings the thesis allows) reproduces
+/// table 5.2 row 1; with the preset it lies at `x_L` = 18.41 mm, beyond the bite limit the default line has.
+pub const AS_RUN_TRIM_MPA: f64 = 19.3;
+
+/// The line with the preset `thesis-as-run` (`cefas_plant::params::PlantParams::preset`), trimmed at
+/// [`AS_RUN_TRIM_MPA`], and its linearization (voltage -> exit-branch bite pressure in MPa) as MATLAB's PID
+/// Tuner sees it: `trim.slope` times the actuator's position transfer function.
+pub fn as_run_line() -> anyhow::Result<(Line, cefas_plant::linearize::Trim, Tf)> {
+    let p = PlantParams::preset("thesis-as-run").map_err(|e| anyhow::anyhow!("preset thesis-as-run: {e}"))?;
+    let line = Line::new(&p).map_err(|e| anyhow::anyhow!("line (thesis as run): {e}"))?;
+    let tr = trim(&line, AS_RUN_TRIM_MPA)
+        .map_err(|e| anyhow::anyhow!("trim (thesis as run) at {AS_RUN_TRIM_MPA} MPa: {e}"))?;
+    let lin = linearize(&line, &tr).map_err(|e| anyhow::anyhow!("linearize (thesis as run): {e}"))?;
+    let lin_tf = cefas_lti::convert::ss2tf(&lin)?;
+    Ok((line, tr, lin_tf))
+}
+
+/// Table 5.2 row 1 as the thesis ran it: the thesis' gains (x1e6, Pa -> MPa) on the linearized "thesis as run"
+/// loop ([`as_run_line`]), the LTI closed loop's step characteristics.
+pub fn as_run_linearized_row() -> Table52Row {
+    let (_, kp, ki, kd, n) = THESIS_GAINS[0];
+    let run = || -> anyhow::Result<Table52Row> {
+        let g = PidGains::with_n(kp * 1e6, ki * 1e6, kd * 1e6, n)?;
+        let (_, tr, lin_tf) = as_run_line()?;
+        Ok(lti_row(
+            "line as run (linearized)",
+            "thesis",
+            &lin_tf,
+            &g,
+            format!(
+                "preset thesis-as-run: trim x_L = {:.2} mm, p_f = {:.3} MPa, dp/dx_L = {:.4e} Pa/m",
+                tr.position * 1e3,
+                tr.output,
+                tr.slope * 1e6
+            ),
+        ))
+    };
+    run().unwrap_or_else(|e| failed_row("line as run (linearized)", "thesis", format!("{e:#}")))
+}
+
 /// All rows.
 pub fn rows(p0: f64, step_percent: f64, ts: f64) -> anyhow::Result<Vec<Table52Row>> {
     let mut out = vec![];
@@ -170,6 +211,7 @@ pub fn rows(p0: f64, step_percent: f64, ts: f64) -> anyhow::Result<Vec<Table52Ro
     if let Ok(r) = &tuned_line {
         out.push(line_row(&line_at, &tr.state, p0, step, ts, "cefas PIDF", &r.gains));
     }
+    out.push(as_run_linearized_row());
     // identified models
     for (name, kp, ki, kd, n) in THESIS_GAINS.iter().skip(1) {
         let m = catalog::get(name).map_err(|e| anyhow::anyhow!("{e}"))?;

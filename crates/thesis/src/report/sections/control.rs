@@ -108,6 +108,30 @@ pub fn line_pid(ctx: &Ctx) -> Result<(Vec<FigureRef>, Table, Vec<String>)> {
             series.push(Series::new(format!("y, {who}"), r.t.clone(), r.y[0].clone()).color(i));
         }
     }
+    // Table 5.2 row 1 as the thesis ran it (preset thesis-as-run, the loop linearized at its trim).
+    let as_run = table_5_2::as_run_linearized_row();
+    tab.row(vec![
+        "thesis gains ×1e6, as run (linearized)".into(),
+        Cell::Num(thesis.kp),
+        Cell::Num(thesis.ki),
+        Cell::Num(thesis.kd),
+        Cell::Num(thesis.n()),
+        TABLE_5_2_LINE.0.into(),
+        Cell::Num(as_run.rise),
+        TABLE_5_2_LINE.1.into(),
+        Cell::Num(as_run.settling),
+        TABLE_5_2_LINE.2.into(),
+        Cell::Num(as_run.overshoot),
+        TABLE_5_2_LINE.3.into(),
+        if as_run.stable { "Stable" } else { "Unstable" }.into(),
+    ]);
+    notes.push(format!(
+        "Row \"as run\": the thesis' plant as script B.1 ran it (preset thesis-as-run: load mass 20 kg, script \
+         B.1; flow stress k eps/(n+1), eq. 3.4 and script B.1; h_e = 0.5 m, script B.1; the exit-branch pressure \
+         of eq. 3.5 at the bite fed back; no bite condition, as in section 3.1.1), linearized at its trim as \
+         MATLAB's PID Tuner does: {}.",
+        as_run.note
+    ));
     series.push(
         Series::new(
             "reference",
