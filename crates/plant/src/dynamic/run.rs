@@ -1,7 +1,8 @@
 //! Open-loop runs of the dynamic line over given input time series.
 //!
 //! [`run_open_loop`] applies the samples of a [`DynamicInputSeries`] (zero-order hold, `dt_s` each) and
-//! records the inputs and every output ([`super::OUTPUTS`]) after each sample, plus the state at `t = 0`, as a
+//! records the inputs, every output ([`super::OUTPUTS`]) and the peak roll pressure ([`PEAK_PRESSURE`]) after
+//! each sample, plus the state at `t = 0`, as a
 //! [`DynamicLineTrajectory`] with one named column per quantity and its unit; it returns the energy balance
 //! over the run, the warnings, the wall time, and the error that stopped the run early, if any (the trajectory
 //! then ends at the last completed sample). Experiment designs (thesis table 3.3) build the series; this
@@ -58,7 +59,7 @@ pub struct DynamicLineTrajectory {
     /// Times (s), from 0.
     pub time_s: Vec<f64>,
     /// Inputs (applied over the sample that ends at each time; the first row repeats the first sample's)
-    /// then outputs.
+    /// then outputs, then the peak roll pressure.
     pub columns: Vec<DynamicColumn>,
 }
 
@@ -87,6 +88,22 @@ pub struct DynamicRun {
     pub stopped: Option<PlantError>,
     /// Its message (for reports).
     pub stop_reason: Option<String>,
+}
+
+/// Name of the column after the outputs: the peak roll pressure (Pa), the friction hill's maximum at the
+/// neutral point (script B.4's zone (0,0)).
+pub const PEAK_PRESSURE: &str = "peak_pressure";
+
+/// The peak roll pressure now (Pa): the friction hill's peak of the last full gap update scaled by the
+/// present force over that update's force (the hill's shape changes slowly between updates; zero without
+/// contact).
+pub fn peak_pressure(line: &DynamicLine) -> f64 {
+    let gs = line.gap_state();
+    if gs.contact && gs.force_n > 0.0 {
+        gs.peak_pressure_pa * line.force() / gs.force_n
+    } else {
+        0.0
+    }
 }
 
 /// Runs the line open loop over `inputs` from its present state (module documentation).
@@ -119,6 +136,11 @@ pub fn run_open_loop(line: &mut DynamicLine, inputs: &DynamicInputSeries) -> Res
             unit: u.to_string(),
             values: Vec::with_capacity(n + 1),
         }))
+        .chain(std::iter::once(DynamicColumn {
+            name: PEAK_PRESSURE.to_string(),
+            unit: "Pa".to_string(),
+            values: Vec::with_capacity(n + 1),
+        }))
         .collect();
     let mut time = Vec::with_capacity(n + 1);
     let mut y = [0.0; OUTPUTS.len()];
@@ -133,6 +155,7 @@ pub fn run_open_loop(line: &mut DynamicLine, inputs: &DynamicInputSeries) -> Res
             for (k, v) in y.iter().enumerate() {
                 cols[3 + k].values.push(*v);
             }
+            cols[3 + OUTPUTS.len()].values.push(peak_pressure(line));
         };
     line.reset_energy();
     if n > 0 {

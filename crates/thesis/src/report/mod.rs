@@ -137,6 +137,12 @@ pub fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> 
             "table 5.2 extended",
             rc::sec_comparison,
         ),
+        (
+            "dynamic",
+            "Experiments 1-4 on the dynamic line",
+            "table 3.3",
+            sections::dynamic_line::sec_dynamic_line,
+        ),
     ]
 }
 

@@ -2,5 +2,6 @@
 //! `fn(&Ctx) -> Result<Outcome>` callable without the binary.
 
 pub mod control;
+pub mod dynamic_line;
 pub mod identification;
 pub mod models;
