@@ -223,6 +223,33 @@ impl IdData {
         Ok(out)
     }
 
+    /// Refuses data with a constant channel (every sample of every experiment equal, within `1e-12` of its
+    /// magnitude): a constant input excites nothing and a constant output shows nothing, so any model fitted to
+    /// them would be arbitrary. The error names the channel and its value.
+    pub fn check_excitation(&self) -> Result<()> {
+        let chans = (0..self.n_inputs())
+            .map(|j| (format!("input {}", self.input_names[j]), true, j))
+            .chain((0..self.n_outputs()).map(|i| (format!("output {}", self.output_names[i]), false, i)));
+        for (name, is_input, k) in chans {
+            let mut lo = f64::INFINITY;
+            let mut hi = f64::NEG_INFINITY;
+            for ex in &self.experiments {
+                let c = if is_input { &ex.u[k] } else { &ex.y[k] };
+                for &v in c {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            }
+            if lo.is_finite() && hi - lo <= 1e-12 * lo.abs().max(hi.abs()) {
+                return Err(SysidError::ConstantChannel {
+                    channel: name,
+                    value: lo,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Replaces the data of experiment `e` (used by preprocessing).
     pub(crate) fn set_experiment(&mut self, e: usize, ex: Experiment) {
         self.experiments[e] = ex;

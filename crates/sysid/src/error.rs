@@ -106,6 +106,15 @@ pub enum SysidError {
         /// Figures (condition, residual).
         detail: String,
     },
+    /// A channel of the data is constant: it carries no information about the dynamics, so no model is
+    /// identified from it.
+    #[error("{channel} is constant ({value}): constant data carries no information about the dynamics")]
+    ConstantChannel {
+        /// Which channel (`input NAME` or `output NAME`).
+        channel: String,
+        /// Its value.
+        value: f64,
+    },
     /// An error from the LTI core.
     #[error(transparent)]
     Lti(#[from] cefas_lti::LtiError),
@@ -122,6 +131,23 @@ impl SysidError {
             value: value.to_string(),
             reason: reason.into(),
         }
+    }
+
+    /// Whether the error is about what the user gave (a file, a column, a parameter, the data itself) rather
+    /// than a numerical failure: command lines report these with exit code 2.
+    pub fn is_input_error(&self) -> bool {
+        matches!(
+            self,
+            SysidError::Io { .. }
+                | SysidError::Cell { .. }
+                | SysidError::RaggedRow { .. }
+                | SysidError::NonUniformTime { .. }
+                | SysidError::NoColumn { .. }
+                | SysidError::InvalidParam { .. }
+                | SysidError::Dimension { .. }
+                | SysidError::TooFewSamples { .. }
+                | SysidError::ConstantChannel { .. }
+        )
     }
 
     /// Convenience constructor for [`SysidError::Numerical`].

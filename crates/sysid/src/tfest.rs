@@ -148,10 +148,10 @@ struct Problem {
 
 /// Continuous-time simulator of a normalized (`Ts = 1`) strictly proper transfer function.
 pub(crate) struct Discretized {
-    n: usize,
-    ad: Vec<f64>,
-    bd: Vec<f64>,
-    c: Vec<f64>,
+    pub(crate) n: usize,
+    pub(crate) ad: Vec<f64>,
+    pub(crate) bd: Vec<f64>,
+    pub(crate) c: Vec<f64>,
 }
 
 impl Discretized {
@@ -554,6 +554,7 @@ pub fn tfest(data: &IdData, n_poles: usize, n_zeros: usize, opts: &TfestOptions)
             format!("must be below the number of poles ({n_poles}): the model is strictly proper"),
         ));
     }
+    data.check_excitation()?;
     if opts.max_iterations == 0 {
         return Err(SysidError::param("max_iterations", 0, "must be at least 1"));
     }

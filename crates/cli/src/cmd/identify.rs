@@ -1,26 +1,21 @@
-//! `cefas identify`: continuous-time transfer-function estimation from a data file, and order sweeps.
-//!
-//! ```text
-//! cefas identify DATA.csv --input COL --output COL --ts TS --np P --nz Z [--delay N|auto] [--detrend mean]
-//!                [--estimation A..B] [--validation A..B] [--json]
-//! cefas identify sweep DATA.csv --input COL --output COL --ts TS [--poles 1..7] [--max-zeros Z] ...
-//! ```
-//! Columns are header names or 0-based indices; ranges are 0-based sample indices, end exclusive (`A..` runs to
-//! the end).
+//! `cefas identify`: transfer-function estimation (one or several `--input`/`--output` columns), N4SID
+//! (`--method n4sid --order N|gap|aic`) and order sweeps (`identify sweep`), from a CSV/XLSX data file. Columns
+//! are header names or 0-based indices; ranges `A..B` are 0-based sample indices, end exclusive. `--config FILE`
+//! holds the same settings as TOML (`inputs = ["u"]`, `np = 2`, ...; unknown keys are errors); flags win over
+//! it. The logic lives in `cefas_sysid::job`.
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use cefas_lti::{model_file::model_to_value, Model};
 use cefas_sysid::compare::compare_tf;
-use cefas_sysid::data::{read, Column, Layout};
-use cefas_sysid::preprocess::{clip_negative_outputs, detrend, Detrend};
+use cefas_sysid::job::{parse_poles, prepare, run_mimo, siso_text, IdentifySpec, Prepared};
 use cefas_sysid::sweep::{sweep, table_markdown, SweepOptions};
-use cefas_sysid::tfest::{tfest, Delay, InitialCondition, TfestOptions};
-use cefas_sysid::IdData;
+use cefas_sysid::tfest::tfest;
+use cefas_sysid::SysidError;
 use serde_json::json;
 
-use crate::common::{input_error, jf, print_json, CommonArgs};
+use crate::common::{input_error, jf, print_json, read_config, CommonArgs};
 
 /// Arguments of `cefas identify`.
 #[derive(Debug, clap::Args)]
@@ -30,12 +25,24 @@ pub struct Args {
     sub: Option<Sub>,
     #[command(flatten)]
     data: DataArgs,
-    /// Number of poles.
+    /// Number of poles (of every input-output pair).
     #[arg(long = "np", value_name = "P")]
     n_poles: Option<usize>,
-    /// Number of zeros (below the number of poles).
-    #[arg(long = "nz", value_name = "Z", default_value_t = 0)]
-    n_zeros: usize,
+    /// Number of zeros (below the number of poles; default 0).
+    #[arg(long = "nz", value_name = "Z")]
+    n_zeros: Option<usize>,
+    /// `tfest` (default) or `n4sid` (discrete state space, any number of inputs and outputs).
+    #[arg(long)]
+    method: Option<String>,
+    /// Multi-input tfest: `separate` (default) or `common` denominator per output.
+    #[arg(long)]
+    denominator: Option<String>,
+    /// N4SID order: a number, `gap` (singular-value gap, default) or `aic`.
+    #[arg(long)]
+    order: Option<String>,
+    /// N4SID block rows (default 15).
+    #[arg(long)]
+    block_rows: Option<usize>,
     #[command(flatten)]
     common: CommonArgs,
 }
@@ -68,24 +75,24 @@ struct SweepArgs {
 struct DataArgs {
     /// Data file (CSV, or XLSX/XLS/ODS by extension).
     data: Option<PathBuf>,
-    /// Input column (name or 0-based index).
+    /// Input column (name or 0-based index); repeat for several inputs.
     #[arg(long)]
-    input: Option<String>,
-    /// Output column (name or 0-based index).
+    input: Vec<String>,
+    /// Output column (name or 0-based index); repeat for several outputs.
     #[arg(long)]
-    output: Option<String>,
+    output: Vec<String>,
     /// Time column (uniform; gives the sample time).
     #[arg(long)]
     time: Option<String>,
     /// Sample time in seconds (required without --time).
     #[arg(long)]
     ts: Option<f64>,
-    /// Input delay in samples, or `auto` to search 0..=--max-delay.
-    #[arg(long, default_value = "0")]
-    delay: String,
-    /// Largest delay tried by `--delay auto`.
-    #[arg(long, default_value_t = 10)]
-    max_delay: usize,
+    /// Input delay in samples, `auto` (searched per pair over 0..=--max-delay) or `auto-shared` (one per output).
+    #[arg(long)]
+    delay: Option<String>,
+    /// Largest delay tried by `--delay auto` (default 10).
+    #[arg(long)]
+    max_delay: Option<usize>,
     /// Remove the mean (`mean`) or a linear trend (`linear`) of every channel first.
     #[arg(long)]
     detrend: Option<String>,
@@ -106,95 +113,48 @@ struct DataArgs {
     zero_initial_state: bool,
 }
 
-fn parse_range(s: &str, n: usize, what: &str) -> Result<std::ops::Range<usize>> {
-    let bad = || input_error(format!("--{what} {s:?}: expected A..B with 0 <= A < B <= {n}"));
-    let (a, b) = s.split_once("..").ok_or_else(bad)?;
-    let a: usize = if a.trim().is_empty() {
-        0
-    } else {
-        a.trim().parse().map_err(|_| bad())?
-    };
-    let b: usize = if b.trim().is_empty() {
-        n
-    } else {
-        b.trim().parse().map_err(|_| bad())?
-    };
-    if a >= b || b > n {
-        return Err(bad());
+impl DataArgs {
+    fn spec(&self) -> IdentifySpec {
+        IdentifySpec {
+            inputs: self.input.clone(),
+            outputs: self.output.clone(),
+            time: self.time.clone(),
+            ts: self.ts,
+            delay: self.delay.clone(),
+            max_delay: self.max_delay,
+            detrend: self.detrend.clone(),
+            clip_negative: self.clip_negative.then_some(true),
+            estimation: self.estimation.clone(),
+            validation: self.validation.clone(),
+            enforce_stability: self.enforce_stability.then_some(true),
+            zero_initial_state: self.zero_initial_state.then_some(true),
+            ..IdentifySpec::default()
+        }
     }
-    Ok(a..b)
 }
 
-struct Prepared {
-    est: IdData,
-    val: Option<IdData>,
-    opts: TfestOptions,
-    all: IdData,
+/// A library error as the user should see it: about the input (exit code 2) or a failure of the method.
+fn user(e: SysidError) -> anyhow::Error {
+    if e.is_input_error() {
+        input_error(e.to_string())
+    } else {
+        anyhow::Error::new(e)
+    }
 }
 
-fn prepare(d: &DataArgs) -> Result<Prepared> {
+/// The flags over the `--config` file (read and checked; a missing file is an error), then the data.
+fn load(d: &DataArgs, flags: IdentifySpec, common: &CommonArgs) -> Result<(IdentifySpec, Prepared)> {
+    let base: IdentifySpec = match &common.config {
+        Some(p) => read_config(p)?,
+        None => IdentifySpec::default(),
+    };
+    let spec = flags.or(base);
     let path = d
         .data
         .as_ref()
         .ok_or_else(|| input_error("give a data file (DATA.csv)"))?;
-    let input = d.input.as_ref().ok_or_else(|| input_error("give --input COL"))?;
-    let output = d.output.as_ref().ok_or_else(|| input_error("give --output COL"))?;
-    let layout = Layout {
-        outputs: vec![Column::parse(output)],
-        inputs: vec![Column::parse(input)],
-        time: d.time.as_deref().map(Column::parse),
-        ts: d.ts,
-        ..Layout::default()
-    };
-    let mut data = read(path, &layout).map_err(|e| input_error(format!("{}: {e}", path.display())))?;
-    if d.clip_negative {
-        data = clip_negative_outputs(&data);
-    }
-    match d.detrend.as_deref() {
-        None | Some("none") => {}
-        Some("mean") => data = detrend(&data, Detrend::Mean),
-        Some("linear") => data = detrend(&data, Detrend::Linear),
-        Some(o) => return Err(input_error(format!("--detrend {o:?}: expected mean, linear or none"))),
-    }
-    let n = data.len(0);
-    let val_range = d
-        .validation
-        .as_deref()
-        .map(|s| parse_range(s, n, "validation"))
-        .transpose()?;
-    let est_range = match (&d.estimation, &val_range) {
-        (Some(s), _) => parse_range(s, n, "estimation")?,
-        (None, Some(v)) if v.start > 0 => 0..v.start,
-        _ => 0..n,
-    };
-    let est = data.slice(est_range).map_err(|e| input_error(e.to_string()))?;
-    let val = val_range
-        .map(|r| data.slice(r))
-        .transpose()
-        .map_err(|e| input_error(e.to_string()))?;
-    let delay = match d.delay.as_str() {
-        "auto" => Delay::Search { max: d.max_delay },
-        s => Delay::Fixed(
-            s.parse()
-                .map_err(|_| input_error(format!("--delay {s:?}: expected a number of samples or auto")))?,
-        ),
-    };
-    let opts = TfestOptions {
-        delay,
-        enforce_stability: d.enforce_stability,
-        initial_condition: if d.zero_initial_state {
-            InitialCondition::Zero
-        } else {
-            InitialCondition::Estimate
-        },
-        ..TfestOptions::default()
-    };
-    Ok(Prepared {
-        est,
-        val,
-        opts,
-        all: data,
-    })
+    let p = prepare(path, &spec).map_err(|e| user(e).context(format!("{}", path.display())))?;
+    Ok((spec, p))
 }
 
 /// Runs `cefas identify`.
@@ -202,16 +162,27 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(Sub::Sweep(s)) = args.sub {
         return run_sweep(s);
     }
-    let np = args
-        .n_poles
-        .ok_or_else(|| input_error("give --np P (number of poles)"))?;
-    let p = prepare(&args.data)?;
-    let e = tfest(&p.est, np, args.n_zeros, &p.opts).map_err(|err| match err {
-        cefas_sysid::SysidError::InvalidParam { .. } | cefas_sysid::SysidError::TooFewSamples { .. } => {
-            input_error(err.to_string())
+    let flags = IdentifySpec {
+        np: args.n_poles,
+        nz: args.n_zeros,
+        method: args.method.clone(),
+        denominator: args.denominator.clone(),
+        order: args.order.clone(),
+        block_rows: args.block_rows,
+        ..args.data.spec()
+    };
+    let (spec, p) = load(&args.data, flags, &args.common)?;
+    if spec.is_mimo() {
+        let r = run_mimo(&p, &spec).map_err(user)?;
+        if args.common.json {
+            print_json(&serde_json::to_value(&r)?);
+        } else {
+            print!("{}", r.text());
         }
-        other => anyhow::Error::new(other),
-    })?;
+        return Ok(());
+    }
+    let np = spec.np.ok_or_else(|| input_error("give --np P (number of poles)"))?;
+    let e = tfest(&p.est, np, spec.nz.unwrap_or(0), &p.opts).map_err(user)?;
     let n_par = e.params.len();
     let val = p
         .val
@@ -237,42 +208,20 @@ pub fn run(args: Args) -> Result<()> {
             "delay_costs": e.delay_costs.iter().map(|(d, c)| json!([d, jf(*c)])).collect::<Vec<_>>(),
         }));
     } else {
-        println!("model: {}", e.model);
-        println!("delay: {} samples ({} s)", e.delay, e.delay as f64 * ts);
-        println!("fit_estimation: {:.2} %", e.metrics.fit);
-        match &val {
-            Some(v) => println!("fit_validation: {:.2} %", v.metrics.fit),
-            None => println!("fit_validation: (no --validation range)"),
-        }
-        println!("mse: {:.6e}", e.metrics.mse);
-        println!("fpe: {:.6e}", e.metrics.fpe);
-        println!("aic: {:.4}", e.metrics.aic);
-        println!("parameters [a1..an, b0..bm] ± standard error:");
-        for (v, s) in e.params.iter().zip(&e.std_errors) {
-            println!("  {v:.6e} ± {s:.3e}");
-        }
+        print!("{}", siso_text(&e, val.as_ref(), ts));
     }
     Ok(())
 }
 
 fn run_sweep(s: SweepArgs) -> Result<()> {
-    let p = prepare(&s.data)?;
-    let (a, b) = s
-        .poles
-        .split_once("..")
-        .ok_or_else(|| input_error(format!("--poles {:?}: expected A..B", s.poles)))?;
-    let (a, b): (usize, usize) = match (a.trim().parse(), b.trim().parse()) {
-        (Ok(a), Ok(b)) if a >= 1 && a <= b && b <= 20 => (a, b),
-        _ => {
-            return Err(input_error(format!(
-                "--poles {:?}: expected A..B with 1 <= A <= B <= 20",
-                s.poles
-            )))
-        }
-    };
+    let (spec, p) = load(&s.data, s.data.spec(), &s.common)?;
+    if spec.is_mimo() {
+        return Err(input_error("identify sweep takes one --input and one --output"));
+    }
+    let poles = parse_poles(&s.poles).map_err(user)?;
     let val = p.val.clone().unwrap_or_else(|| p.est.clone());
     let opts = SweepOptions {
-        poles: a..=b,
+        poles,
         max_zeros: s.max_zeros,
         tfest: p.opts.clone(),
         prefix: s.prefix.clone(),

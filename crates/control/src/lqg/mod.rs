@@ -11,9 +11,13 @@
 //! - [`step_response`]: a small exact (zero-order-hold) step simulation for checking closed loops.
 //! - [`runtime`]: the tracking LQG as a runnable [`crate::Controller`] with an operating point and anti-windup
 //!   ([`TrackingLqgController`]), designed by [`TrackingLqgController::design`].
+//! - [`mimo`]: the MIMO LQI with Kalman filter, integral action per output and anti-windup
+//!   ([`MimoLqiController`]).
 
+pub mod mimo;
 pub mod runtime;
 
+pub use mimo::{mimo_lqi_design, MimoLqiController, MimoLqiDesign, MimoLqiWeights};
 pub use runtime::{LqgWeights, OperatingPoint, TrackingLqgController};
 
 use cefas_lti::linalg::{self, Mat};
