@@ -81,7 +81,7 @@ pub fn figure_for(
             )
         }
         ModelFigureKind::Nyquist => {
-            let w = freq_grid(tf, w_min, w_max, points)?;
+            let w = freq_grid_for(tf, true, w_min, w_max, points)?;
             let (re, im) = nyquist_data(tf, &w)?;
             plot::nyquist_figure(
                 &ttl("Nyquist diagram"),
@@ -148,14 +148,31 @@ pub fn time_data(tf: &Tf, impulse: bool, t_final: Option<f64>, n: usize) -> Resu
     Ok((r.t, y))
 }
 
-/// Frequencies for Bode and Nyquist: the library's default grid (`default_frequencies_tf`) when no bound is
-/// given, else `n` (default 1000) logarithmically spaced points between the bounds (a missing bound from the
-/// default grid).
+/// Frequencies for Bode and Nyquist: the library's adaptive grid
+/// ([`cefas_lti::response::freq::auto_frequency_grid_tf`]: dense around lightly damped poles and zeros and
+/// refined where the response moves fast or crosses `|L| = 1` or the real axis; for a Nyquist plot extended
+/// until the curve reaches the origin) when no bound is given, else `n` (default 1000) logarithmically spaced
+/// points between the bounds (a missing bound from the default grid).
 pub fn freq_grid(tf: &Tf, w_min: Option<f64>, w_max: Option<f64>, n: Option<usize>) -> Result<Vec<f64>> {
-    let w0 = resp::freq::default_frequencies_tf(tf)?;
+    freq_grid_for(tf, false, w_min, w_max, n)
+}
+
+/// [`freq_grid`] for a Nyquist plot (`nyquist`: the adaptive grid runs out to where `|L|` reaches the origin).
+pub fn freq_grid_for(
+    tf: &Tf,
+    nyquist: bool,
+    w_min: Option<f64>,
+    w_max: Option<f64>,
+    n: Option<usize>,
+) -> Result<Vec<f64>> {
     if w_min.is_none() && w_max.is_none() && n.is_none() {
-        return Ok(w0);
+        let opts = resp::freq::AutoGridOptions {
+            nyquist,
+            ..Default::default()
+        };
+        return Ok(resp::freq::auto_frequency_grid_tf(tf, &opts)?);
     }
+    let w0 = resp::freq::default_frequencies_tf(tf)?;
     let n = n.unwrap_or(1000);
     let a = w_min.unwrap_or_else(|| w0.first().copied().unwrap_or(1e-2)).log10();
     let b = w_max.unwrap_or_else(|| w0.last().copied().unwrap_or(1e2)).log10();
@@ -163,6 +180,17 @@ pub fn freq_grid(tf: &Tf, w_min: Option<f64>, w_max: Option<f64>, n: Option<usiz
     Ok((0..n)
         .map(|k| 10f64.powf(a + (b - a) * k as f64 / (n - 1) as f64))
         .collect())
+}
+
+/// The adaptive Nyquist grid of the report's stability figures (fig. 5.3): [`freq_grid_for`]'s grid with at
+/// most `max_points` points (the scenario's `stability.nyquist_points`).
+pub fn nyquist_grid(tf: &Tf, max_points: usize) -> Result<Vec<f64>> {
+    let opts = resp::freq::AutoGridOptions {
+        nyquist: true,
+        max_points,
+        ..Default::default()
+    };
+    Ok(resp::freq::auto_frequency_grid_tf(tf, &opts)?)
 }
 
 /// Magnitude (dB) and unwrapped phase (deg) at the frequencies `w` (rad/s), from `cefas_lti::response::bode_tf`.
@@ -185,7 +213,7 @@ pub struct RlocusData {
     pub poles: Vec<(f64, f64)>,
     /// Open-loop zeros.
     pub zeros: Vec<(f64, f64)>,
-    /// View box ((x0, x1), (y0, y1)) around the poles and zeros.
+    /// View box ((x0, x1), (y0, y1)) holding every pole and zero ([`cefas_lti::response::rlocus::rlocus_window`]).
     pub view: ((f64, f64), (f64, f64)),
 }
 
@@ -196,17 +224,12 @@ pub fn rlocus_data(tf: &Tf) -> Result<RlocusData> {
     let branches: Vec<Vec<(f64, f64)>> = (0..nb)
         .map(|b| rl.roots.iter().filter_map(|r| r.get(b)).map(|z| (z.re, z.im)).collect())
         .collect();
-    let pts: Vec<(f64, f64)> = rl.poles.iter().chain(rl.zeros.iter()).map(|z| (z.re, z.im)).collect();
-    let ext = pts
-        .iter()
-        .map(|p| p.0.abs().max(p.1.abs()))
-        .fold(0.0f64, f64::max)
-        .max(1e-9)
-        * 1.6;
+    // The library's window: every finite pole, zero and breakaway point inside, with a margin.
+    let win = resp::rlocus::rlocus_window(&rl);
     Ok(RlocusData {
         branches,
         poles: plot::points(&rl.poles),
         zeros: plot::points(&rl.zeros),
-        view: ((-ext, ext), (-ext, ext)),
+        view: ((win.re_min, win.re_max), (win.im_min, win.im_max)),
     })
 }

@@ -66,7 +66,7 @@ impl Default for ModelsCfg {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StabilityCfg {
-    /// Frequency points of the Nyquist curve.
+    /// Most frequency points of the (adaptive) Nyquist grid.
     pub nyquist_points: usize,
 }
 

@@ -478,21 +478,22 @@ pub fn sec_tf051(ctx: &Ctx) -> Result<Outcome> {
         &["loop", "open-loop poles in RHP", "gain margin", "phase margin (deg)", "stability margin min |1 + L|", "at ω (rad/s)", "closed-loop stable"],
     );
     for (label, tf, stem) in [("tf051", &m.tf, "fig5_3_tf051"), ("−tf051", &neg, "fig5_3_neg_tf051")] {
+        // The library's window (cefas_lti::response::rlocus::rlocus_window): every pole and zero inside.
         let rl = pd::rlocus_data(tf)?;
-        let view = ((-0.3, 0.25), (-0.3, 0.3));
         let fig = plot::rlocus_figure(
             &format!("Root locus of {label} (fig. 5.3)"),
             &rl.branches,
             &rl.poles,
             &rl.zeros,
-            Some(view),
+            Some(rl.view),
         );
         s.figures.push(ctx.figure(
             &format!("{stem}_rlocus"),
             &fig,
             &format!("Root locus of {label}: branches for gains k ≥ 0."),
         )?);
-        let w = pd::freq_grid(tf, Some(1e-4), Some(10.0), Some(ctx.cfg.stability.nyquist_points))?;
+        // Adaptive: dense at the resonance (|L| peaks near 1.3e11 for tf051) and out to the origin.
+        let w = pd::nyquist_grid(tf, ctx.cfg.stability.nyquist_points)?;
         let (re, im) = pd::nyquist_data(tf, &w)?;
         let fig = plot::nyquist_figure(
             &format!("Nyquist diagram of {label} (fig. 5.3)"),
