@@ -77,6 +77,12 @@ pub fn read_scenario(path: &Path) -> Result<Config> {
 pub fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> {
     vec![
         (
+            "rolling",
+            "The rolling model: tables 3.1 and 3.2 as used, pressure over draft and over the contact arc",
+            "tables 3.1, 3.2; figs. 3.5, 3.6",
+            sections::thesis_review::sec_rolling,
+        ),
+        (
             "actuator",
             "Linear actuator: poles, zeros and step response",
             "figs. 4.1, 3.7",
@@ -142,6 +148,12 @@ pub fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> 
             "Experiments 1-4 on the dynamic line",
             "table 3.3",
             sections::dynamic_line::sec_dynamic_line,
+        ),
+        (
+            "review",
+            "What this reproduction shows about the thesis",
+            "table 3.3; sections 3.1, 4.1, 5.1",
+            sections::thesis_review::sec_review,
         ),
     ]
 }

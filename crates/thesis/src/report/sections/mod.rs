@@ -5,3 +5,4 @@ pub mod control;
 pub mod dynamic_line;
 pub mod identification;
 pub mod models;
+pub mod thesis_review;
