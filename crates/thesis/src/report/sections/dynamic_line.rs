@@ -257,12 +257,12 @@ pub fn sec_dynamic_line(ctx: &Ctx) -> Result<Outcome> {
     let fractions: &[f64] = if ctx.quick {
         &[0.5, 0.75, 1.0, 1.2]
     } else {
-        &[0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3]
+        &[0.4, 0.6, 0.8, 1.0, 1.2]
     };
     let speeds: &[f64] = if ctx.quick {
-        &[0.75, 1.0, 1.5]
-    } else {
         &[0.75, 1.0, 1.25, 1.5, 2.0]
+    } else {
+        &[0.6, 0.75, 0.9, 1.0, 1.1, 1.25, 1.5, 1.75, 2.0, 2.5]
     };
     let mut map = Table::new(
         "dynamic_steady_map",
@@ -281,17 +281,17 @@ pub fn sec_dynamic_line(ctx: &Ctx) -> Result<Outcome> {
         ],
     );
     let (mut pt, mut pf) = (
-        Panel::new("Gap temperature at the nominal gap", "heating power (kW)", "T_g (K)"),
-        Panel::new("Roll force at the nominal gap", "heating power (kW)", "F (kN)"),
+        Panel::new("Gap temperature at the nominal gap", "roll speed (rad/s)", "T_g (K)"),
+        Panel::new("Roll force at the nominal gap", "roll speed (rad/s)", "F (kN)"),
     );
-    for (i, &rpm) in speeds.iter().enumerate() {
+    for (i, &f) in fractions.iter().enumerate() {
+        let p = f * u0[2];
         let (mut xs, mut tg, mut ff) = (Vec::new(), Vec::new(), Vec::new());
-        for &f in fractions {
-            let p = f * u0[2];
-            let speed = params.speed_rad_per_s_to_input(rpm * std::f64::consts::PI / 30.0);
-            match line.steady_state(SteadyTarget::Gap(h_f), speed, p) {
+        for &rpm in speeds {
+            let omega = rpm * std::f64::consts::PI / 30.0;
+            xs.push(omega);
+            match line.steady_state(SteadyTarget::Gap(h_f), params.speed_rad_per_s_to_input(omega), p) {
                 Ok(ss) => {
-                    xs.push(1e-3 * p);
                     tg.push(ss.t_gap_k);
                     ff.push(1e-3 * ss.force_n);
                     map.row(vec![
@@ -304,7 +304,6 @@ pub fn sec_dynamic_line(ctx: &Ctx) -> Result<Outcome> {
                     ]);
                 }
                 Err(e) => {
-                    xs.push(1e-3 * p);
                     tg.push(f64::NAN);
                     ff.push(f64::NAN);
                     map.row(vec![
@@ -318,17 +317,18 @@ pub fn sec_dynamic_line(ctx: &Ctx) -> Result<Outcome> {
                 }
             }
         }
-        pt.series
-            .push(Series::new(format!("{rpm} rpm"), xs.clone(), tg).color(i));
-        pf.series.push(Series::new(format!("{rpm} rpm"), xs, ff).color(i));
+        let label = format!("{} kW", fmt_num(1e-3 * p));
+        pt.series.push(Series::new(label.clone(), xs.clone(), tg).color(i));
+        pf.series.push(Series::new(label, xs, ff).color(i));
     }
-    pt.legend = plot::Legend::UpperLeft;
-    pf.legend = plot::Legend::UpperRight;
+    pt.legend = plot::Legend::UpperRight;
+    pf.legend = plot::Legend::UpperLeft;
     s.figures.push(ctx.figure(
         "dynamic_steady_map",
         &Figure::stacked("Steady-state map of the dynamic line", vec![pt, pf]),
-        "Gap temperature (top) and roll force (bottom) in steady state at the nominal gap, over the heating power, \
-         one line per roll speed: faster rolls leave less time on the heated length (colder gap, harder strip).",
+        "Gap temperature (top) and roll force (bottom) in steady state at the nominal gap over the roll speed, one \
+         line per heating power: faster rolls leave less time on the heated length (colder gap, harder strip), \
+         more power heats more (softer strip). Points without a steady state (the strip would melt) are left out.",
     )?);
     s.tables.push(map);
 
