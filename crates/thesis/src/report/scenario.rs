@@ -27,6 +27,46 @@ pub struct Config {
     pub line_pid: LinePidCfg,
     /// DDPG training and evaluation (figs. 5.4-5.6) and the comparison's references.
     pub rl: RlCfg,
+    /// The plant parameters of the simulated sections (identification rig, line PID).
+    pub plant: PlantCfg,
+    /// The user's own identification data (chapter 3.2 then runs on it instead of the simulated rig).
+    pub data: DataCfg,
+}
+
+/// `[plant]`: which plant parameters the simulated sections use.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantCfg {
+    /// A built-in preset (`default` or `thesis-as-run`, `cefas_plant::params::PlantParams::preset`).
+    pub preset: Option<String>,
+    /// A plant parameter file (TOML, `cefas_plant::params`); excludes `preset`. Relative to the working directory.
+    pub params: Option<std::path::PathBuf>,
+}
+
+impl PlantCfg {
+    /// The plant parameters: the file, else the preset, else the defaults (tables 3.1, 3.2). Errors name
+    /// `plant.preset` / `plant.params`.
+    pub fn params(&self) -> Result<PlantParams> {
+        match (&self.preset, &self.params) {
+            (Some(_), Some(_)) => Err(range_err("plant", "give either plant.preset or plant.params, not both")),
+            (Some(name), None) => PlantParams::preset(name).map_err(|e| range_err("plant.preset", e.to_string())),
+            (None, Some(path)) => PlantParams::from_file(path).map_err(|e| range_err("plant.params", e.to_string())),
+            (None, None) => Ok(PlantParams::default()),
+        }
+    }
+}
+
+/// `[data]`: the user's identification data, in script B.4's layout (`act_data01.xlsx`): column 0 time (s,
+/// uniform), column 1 the pressure at (-1.25,0) (Pa), column 2 the pressure at (0,0) (Pa), column 3 the actuator
+/// movement (m), and, since B.4 loads it from `u_input.mat`, column 4 the input voltage `u` (V). CSV or
+/// XLSX/XLS/ODS (by extension); a header row is allowed.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DataCfg {
+    /// The data file of zone (-1.25,0) (and of zone (0,0) too when `file00` is not given).
+    pub file: Option<std::path::PathBuf>,
+    /// A separate file for zone (0,0) (same layout; its column 2 is used): one file per zone.
+    pub file00: Option<std::path::PathBuf>,
 }
 
 impl Default for Config {
@@ -39,6 +79,8 @@ impl Default for Config {
             identification: IdentCfg::default(),
             line_pid: LinePidCfg::default(),
             rl: RlCfg::default(),
+            plant: PlantCfg::default(),
+            data: DataCfg::default(),
         }
     }
 }
@@ -133,6 +175,13 @@ impl Config {
         self.identification.validate()?;
         self.line_pid.validate()?;
         self.rl.validate()?;
+        self.plant.params()?;
+        if self.data.file00.is_some() && self.data.file.is_none() {
+            return Err(range_err(
+                "data.file00",
+                "needs data.file (the zone (-1.25,0) data) as well",
+            ));
+        }
         Ok(())
     }
 

@@ -8,8 +8,8 @@ use anyhow::{Context, Result};
 use cefas_control::metrics::summarize;
 use cefas_control::{PidGains, PidType, SimResult, TuneOptions};
 use cefas_lti::response::stepinfo::{stepinfo_data, StepInfoOptions};
+use cefas_plant::line::Line;
 use cefas_plant::linearize::trim;
-use cefas_plant::{line::Line, params::PlantParams};
 use cefas_rl::evaluate::rollout;
 use cefas_rl::{Policy, PolicyRuntime, ThesisEnv, ThesisEvaluator, Trainer};
 
@@ -31,7 +31,7 @@ use crate::study::thesis_values::{TABLE_5_2_LINE, THESIS_GAINS};
 /// cefas' `pidtune` PIDF, in the sampled loop of `cefas compare`.
 pub fn line_pid(ctx: &Ctx) -> Result<(Vec<FigureRef>, Table, Vec<String>)> {
     let c = &ctx.cfg.line_pid;
-    let line = Line::new(&PlantParams::default()).map_err(|e| anyhow::anyhow!("line: {e}"))?;
+    let line = Line::new(&ctx.cfg.plant.params()?).map_err(|e| anyhow::anyhow!("line: {e}"))?;
     let tr = trim(&line, c.pressure).map_err(|e| anyhow::anyhow!("trim at {} MPa: {e}", c.pressure))?;
     let lin = cefas_plant::linearize::linearize(&line, &tr).map_err(|e| anyhow::anyhow!("linearize: {e}"))?;
     let lin_tf = cefas_lti::convert::ss2tf(&lin)?;

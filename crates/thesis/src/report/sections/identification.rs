@@ -55,7 +55,11 @@ pub struct RigRun {
 impl Rig {
     /// The default plant (tables 3.1, 3.2) with the scenario's draft fraction.
     pub fn new(cfg: &IdentCfg) -> Result<Self> {
-        let p = PlantParams::default();
+        Self::with_params(cfg, &PlantParams::default())
+    }
+
+    /// The plant `p` (the scenario's `[plant]`) with the scenario's draft fraction.
+    pub fn with_params(cfg: &IdentCfg, p: &PlantParams) -> Result<Self> {
         let act = ActuatorPlant::new(Actuator::full(&p.actuator)?, 0.0)?;
         let rolling = RollingModel::new(p.rolling.clone())?;
         let gain = cfg.draft_fraction * rolling.max_draft() / p.actuator.stroke_m;
@@ -115,7 +119,7 @@ fn mpa(v: &[f64]) -> Vec<f64> {
 /// Figs. 3.8 and 3.9: the script B.3 PRBS and the actuator's movement under it.
 pub fn sec_prbs(ctx: &Ctx) -> Result<Outcome> {
     let sig = b3_prbs(ctx.cfg.seed)?;
-    let rig = Rig::new(&ctx.cfg.identification)?;
+    let rig = Rig::with_params(&ctx.cfg.identification, &ctx.cfg.plant.params()?)?;
     let e = rig.run(&sig.u_applied, sig.ts)?;
     let mut s = Section::default();
     s.text.push(format!(
@@ -194,7 +198,7 @@ pub fn sec_prbs(ctx: &Ctx) -> Result<Outcome> {
 /// Fig. 3.10: the pressures that the actuator movement of fig. 3.9 produces.
 pub fn sec_line(ctx: &Ctx) -> Result<Outcome> {
     let sig = b3_prbs(ctx.cfg.seed)?;
-    let rig = Rig::new(&ctx.cfg.identification)?;
+    let rig = Rig::with_params(&ctx.cfg.identification, &ctx.cfg.plant.params()?)?;
     let e = rig.run(&sig.u_applied, sig.ts)?;
     let mut s = Section::default();
     s.text.push(format!(
@@ -284,7 +288,7 @@ pub struct ZoneData {
 /// Builds the data sets of script B.4: input the stored PRBS `u`, output the clipped pressures.
 pub fn zone_data(ctx: &Ctx) -> Result<(ZoneData, RigRun)> {
     let sig = b3_prbs(ctx.cfg.seed)?;
-    let rig = Rig::new(&ctx.cfg.identification)?;
+    let rig = Rig::with_params(&ctx.cfg.identification, &ctx.cfg.plant.params()?)?;
     let e = rig.run(&sig.u_applied, sig.ts)?;
     let k = ctx.cfg.identification.estimation_samples;
     let split = |y: &[f64]| -> Result<(IdData, IdData)> {
@@ -365,11 +369,71 @@ fn tf_str(tf: &Tf) -> String {
     format!("({}) / ({})", poly(tf.num()), poly(tf.den()))
 }
 
+/// The user's data of the scenario's `[data]` (script B.4's layout, [`crate::report::scenario::DataCfg`]) as
+/// the four data sets of script B.4: negative pressures clipped to zero, split after `estimation_samples`.
+pub fn user_zone_data(ctx: &Ctx) -> Result<Option<ZoneData>> {
+    use cefas_sysid::data::{read, Column, Layout};
+    let Some(file) = &ctx.cfg.data.file else {
+        return Ok(None);
+    };
+    let layout = |output: usize| Layout {
+        outputs: vec![Column::Index(output)],
+        inputs: vec![Column::Index(4)],
+        time: Some(Column::Index(0)),
+        ts: None,
+        output_units: vec!["Pa".into()],
+        input_units: vec!["V".into()],
+    };
+    let k = ctx.cfg.identification.estimation_samples;
+    let split = |path: &std::path::Path, output: usize| -> Result<(IdData, IdData)> {
+        let d = read(path, &layout(output))
+            .map_err(|e| anyhow::Error::new(crate::InputError(format!("data file {}: {e}", path.display()))))?;
+        let n = d.len(0);
+        if n <= k + 10 {
+            return Err(anyhow::Error::new(crate::InputError(format!(
+                "data file {}: {n} samples, but identification.estimation_samples = {k} leaves fewer than 10 to                  validate",
+                path.display()
+            ))));
+        }
+        let d = clip_negative_outputs(&d);
+        Ok((d.slice(0..k)?, d.slice(k..n)?))
+    };
+    let file00 = ctx.cfg.data.file00.as_deref().unwrap_or(file);
+    Ok(Some(ZoneData {
+        data: split(file, 1)?,
+        data00: split(file00, 2)?,
+    }))
+}
+
 /// Figs. 3.11-3.15 and 5.1, tables 3.4 and 5.1.
 pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
-    let (zd, _) = zone_data(ctx)?;
+    let user = user_zone_data(ctx)?;
+    let from_user = user.is_some();
+    let zd = match user {
+        Some(z) => z,
+        None => zone_data(ctx)?.0,
+    };
     let opts = tfest_opts(ctx);
     let mut s = Section::default();
+    if from_user {
+        s.text.push(format!(
+            "On the user's data: {} (zone (−1.25,0)) and {} (zone (0,0)), script B.4's layout; the figures and \
+             tables below are identified from that data, not from cefas' simulated rig.",
+            ctx.cfg
+                .data
+                .file
+                .as_deref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            ctx.cfg
+                .data
+                .file00
+                .as_deref()
+                .or(ctx.cfg.data.file.as_deref())
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        ));
+    }
     s.text.push(format!(
         "Script B.4/B.5 on cefas' data: the PRBS experiment of figs. 3.9/3.10 split into {} estimation and {} \
          validation samples per zone (data_test/data_val at (−1.25,0), data00_test/data00_val at (0,0)); input \
@@ -622,7 +686,7 @@ pub fn sec_ident(ctx: &Ctx) -> Result<Outcome> {
 /// non-periodic random binary signal (±1 V, 1000 samples), as script B.3's validation sets.
 pub fn line_sets(ctx: &Ctx) -> Result<[IdData; 3]> {
     let sig = b3_prbs(ctx.cfg.seed)?;
-    let rig = Rig::new(&ctx.cfg.identification)?;
+    let rig = Rig::with_params(&ctx.cfg.identification, &ctx.cfg.plant.params()?)?;
     let ts = sig.ts;
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.cfg.seed.wrapping_add(1));
     let periodic = multisine(
