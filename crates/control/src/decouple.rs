@@ -61,7 +61,8 @@ fn check_square(what: &str, g: &Mat) -> Result<usize> {
 /// Relative gain array `G ∘ (G^{-1})^T` of a square nonsingular real matrix (S&P eq. 3.69).
 pub fn rga(g: &Mat) -> Result<Mat> {
     let n = check_square("RGA matrix", g)?;
-    let (inv, rc) = linalg::inverse_with_rcond(g).map_err(|_| singular("RGA matrix", 0.0))?;
+    let (inv, rc) =
+        linalg::inverse_with_rcond(g).map_err(|_| singular("RGA matrix", linalg::rcond(g).unwrap_or(0.0)))?;
     if !(rc > 1e-13) {
         return Err(singular("RGA matrix", rc));
     }
@@ -229,7 +230,8 @@ pub enum StaticDecoupler {
 /// The static decoupler `W` of a square steady-state gain `g0` (module docs).
 pub fn static_decoupler(g0: &Mat, kind: StaticDecoupler) -> Result<Mat> {
     let n = check_square("steady-state gain", g0)?;
-    let (inv, rc) = linalg::inverse_with_rcond(g0).map_err(|_| singular("steady-state gain", 0.0))?;
+    let (inv, rc) =
+        linalg::inverse_with_rcond(g0).map_err(|_| singular("steady-state gain", linalg::rcond(g0).unwrap_or(0.0)))?;
     if !(rc > 1e-13) {
         return Err(singular("steady-state gain", rc));
     }
@@ -335,14 +337,15 @@ pub fn ss_from_tf_matrix(g: &[Vec<Tf>]) -> Result<Ss> {
 pub fn inverse_decoupler(sys: &Ss) -> Result<Ss> {
     let d = sys.d();
     check_square("plant feed-through D (inverse decoupler)", d)?;
-    let (di, rc) = linalg::inverse_with_rcond(d).map_err(|_| singular("plant feed-through D", 0.0))?;
-    if !(rc > 1e-12) {
+    let Some((di, _)) = linalg::inverse_with_rcond(d).ok().filter(|(_, rc)| *rc > 1e-12) else {
+        let rc = linalg::rcond(d).unwrap_or(0.0);
         return Err(ControlError::invalid(
             "plant feed-through D",
             format!("reciprocal condition {rc:.3e}"),
-            "is singular: the inverse of a strictly proper plant is improper; use a static or the simplified decoupler",
+            "is singular: the inverse of a strictly proper plant is improper; use a static or the simplified \
+             decoupler",
         ));
-    }
+    };
     let a = sys.a() - &(&(sys.b() * &di) * sys.c());
     Ok(Ss::with_domain(
         a,
