@@ -170,3 +170,31 @@ fn textbook_cases() {
     // their values are checked against python-control in scale::margins_of_an_improper_loop.
     assert!(margins_tf(&Tf::new(&[1.0, 0.0, 0.0], &[1.0, 1.0]).unwrap()).is_ok());
 }
+
+#[test]
+fn global_stability_margin_includes_the_end_points() {
+    use cefas_lti::response::margins::global_stability_margin_tf;
+    // 2/(s+1): |1 + L| = |(jw + 3)/(jw + 1)| falls from 3 at w = 0 to 1 as w -> inf (no interior minimum).
+    let l = cefas_lti::Tf::new(&[2.0], &[1.0, 1.0]).unwrap();
+    let (v, w) = global_stability_margin_tf(&l).unwrap();
+    assert!((v - 1.0).abs() < 1e-9 && w.is_infinite(), "{v} at {w}");
+    // -0.5/(s+1): |1 + L| = |(jw + 0.5)/(jw + 1)| is smallest at w = 0: 0.5.
+    let l = cefas_lti::Tf::new(&[-0.5], &[1.0, 1.0]).unwrap();
+    let (v, w) = global_stability_margin_tf(&l).unwrap();
+    assert!((v - 0.5).abs() < 1e-12 && w == 0.0, "{v} at {w}");
+    // A lightly damped loop: 0.5 / (s^2 + 0.02 s + 1) has |1 + L| minimal near the resonance; against a
+    // brute-force search on 2e6 points (Horner on the polynomials).
+    let l = cefas_lti::Tf::new(&[-1.5], &[1.0, 0.02, 1.0]).unwrap();
+    let (v, _) = global_stability_margin_tf(&l).unwrap();
+    let brute = (0..2_000_000)
+        .map(|k| {
+            let w = 10f64.powf(-2.0 + 4.0 * k as f64 / 2e6);
+            let s = cefas_lti::C64::new(0.0, w);
+            (cefas_lti::C64::new(-1.5, 0.0) / (s * s + s * 0.02 + 1.0) + 1.0).norm()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        v <= brute * (1.0 + 1e-6) && v >= brute * (1.0 - 1e-3),
+        "{v} vs brute force {brute}"
+    );
+}

@@ -192,7 +192,12 @@ pub fn sec_pid(ctx: &Ctx) -> Result<Outcome> {
             _ => ("5.2 row 4", "tf21_sys with the thesis' PID."),
         };
         let mut p = Panel::new(
-            format!("Closed-loop step of {name} with the thesis' PID (fig. {fig_no})"),
+            // "5.2 row 4" is a row of table 5.2, not a figure
+            if fig_no.contains("row") {
+                format!("Closed-loop step of {name} with the thesis' PID (table {fig_no})")
+            } else {
+                format!("Closed-loop step of {name} with the thesis' PID (fig. {fig_no})")
+            },
             "time (s)",
             "output (relative to the step)",
         );
@@ -510,14 +515,16 @@ pub fn sec_tf051(ctx: &Ctx) -> Result<Outcome> {
         )?);
         let m = cefas_lti::response::margins::margins_tf(tf)?;
         let all = cefas_lti::response::margins::all_margins_tf(tf)?;
+        // the global minimum of |1 + L| (end points and narrow dips included), not the smallest local minimum
+        let (sm, sm_w) = cefas_lti::response::margins::global_stability_margin_tf(tf)?;
         let rhp = tf.poles()?.iter().filter(|p| p.re > 0.0).count();
         tab.row(vec![
             label.into(),
             Cell::Num(rhp as f64),
             Cell::Num(m.gain_margin),
             Cell::Num(m.phase_margin),
-            Cell::Num(m.stability_margin),
-            Cell::Num(m.sm_frequency),
+            Cell::Num(sm),
+            Cell::Num(sm_w),
             if all.closed_loop_stable { "yes" } else { "no" }.into(),
         ]);
     }
