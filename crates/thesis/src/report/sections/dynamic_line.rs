@@ -52,38 +52,34 @@ fn experiment_figure(ctx: &Ctx, r: &ExperimentRun) -> Result<crate::report::docu
     let n = r.design.number;
     let [vv, vw, vh] = r.design.varies();
     let mut panels = Vec::new();
-    if vv {
-        panels.push(panel(
-            "Actuator voltage (input)",
-            "V_a (V)",
-            t,
-            col("actuator_voltage"),
-            1.0,
-            true,
-            0,
-        ));
-    }
-    if vw {
-        panels.push(panel(
+    let inputs = [
+        (vv, "Actuator voltage (input)", "V_a (V)", "actuator_voltage", 1.0),
+        (
+            vw,
             "Roll speed reference (input)",
             "omega_ref (rpm)",
-            t,
-            col("roll_speed_reference"),
+            "roll_speed_reference",
             1.0,
-            true,
-            0,
-        ));
-    }
-    if vh {
-        panels.push(panel(
-            "Heating power (input)",
-            "P_h (kW)",
-            t,
-            col("heating_power"),
-            1e-3,
-            true,
-            0,
-        ));
+        ),
+        (vh, "Heating power (input)", "P_h (kW)", "heating_power", 1e-3),
+    ];
+    for (k, (varies, title, label, name, scale)) in inputs.into_iter().enumerate() {
+        if !varies {
+            continue;
+        }
+        let mut p = panel(title, label, t, col(name), scale, true, 0);
+        let (t_end, nominal) = (t.last().copied().unwrap_or(0.0), scale * r.nominal.inputs[k]);
+        p.series.push(
+            Series::new(
+                "nominal (the input before t = 0)",
+                vec![0.0, t_end],
+                vec![nominal, nominal],
+            )
+            .dashed()
+            .color(plot::GREY),
+        );
+        p.legend = plot::Legend::UpperRight;
+        panels.push(p);
     }
     panels.push(panel("Roll force", "F (kN)", t, col("roll_force"), 1e-3, false, 1));
     panels.push(panel(
