@@ -63,3 +63,34 @@ fn rolling_and_review_sections_hold_the_tables_and_figures() {
     let (stall, roll) = (nums[0], *nums.last().unwrap());
     assert!(roll / stall > 100.0, "{force}");
 }
+
+#[test]
+fn rl_on_the_thesis_plants_finds_the_dip_where_a_rhp_zero_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let opts = ReportOptions {
+        out: dir.path().to_path_buf(),
+        quick: true,
+        only: vec!["rl_plants".into()],
+        progress: false,
+    };
+    let r = run(Default::default(), &opts).unwrap();
+    let s = match &r.entries[0].outcome {
+        Outcome::Done(s) => s,
+        other => panic!("{other:?}"),
+    };
+    let t = &s.tables[0];
+    assert_eq!(t.rows.len(), 3, "{:?} / notes {:?}", t.rows, s.notes);
+    let num = |c: &Cell| match c {
+        Cell::Num(v) => *v,
+        other => panic!("{other:?}"),
+    };
+    for row in &t.rows {
+        let (plant, rhp) = (text(&row[0]), num(&row[1]));
+        // tf71 and tf051 are non-minimum phase; the line's linear model is not
+        let want = if plant == "line" { 0.0 } else { 1.0 };
+        assert!(
+            rhp >= want && (plant != "line" || rhp == 0.0),
+            "{plant}: {rhp} RHP zeros"
+        );
+    }
+}

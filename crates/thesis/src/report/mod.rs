@@ -138,6 +138,12 @@ pub fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> 
             rc::sec_rl,
         ),
         (
+            "rl_plants",
+            "Reinforcement learning on the thesis' training plants: the line, tf71, tf051",
+            "figs. 5.4-5.6",
+            sections::rl_plants::sec_rl_thesis_plants,
+        ),
+        (
             "comparison",
             "Controller comparison per plant",
             "table 5.2 extended",

@@ -5,4 +5,5 @@ pub mod control;
 pub mod dynamic_line;
 pub mod identification;
 pub mod models;
+pub mod rl_plants;
 pub mod thesis_review;
