@@ -351,3 +351,97 @@ fn a_run_that_melts_the_strip_stops_naming_time_and_temperature() {
     let text = std::fs::read_to_string(out.join("experiment4.csv")).unwrap();
     assert!(text.lines().count() > 10);
 }
+
+fn read_table(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    r.records()
+        .map(|rec| {
+            header
+                .iter()
+                .cloned()
+                .zip(rec.unwrap().iter().map(str::to_string))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn report_section_holds_experiments_map_and_identified_models() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, out, err) = cefas(&[
+        "reproduce",
+        "--quick",
+        "--no-progress",
+        "--only",
+        "dynamic",
+        "--json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let s = &v["sections"][0];
+    assert_eq!(s["id"], "dynamic");
+    assert_eq!(s["status"], "computed", "{s}");
+    println!("section took {} s", s["seconds"]);
+    for stem in [
+        "dynamic_experiment1",
+        "dynamic_experiment2",
+        "dynamic_experiment3",
+        "dynamic_experiment4",
+        "dynamic_steady_map",
+    ] {
+        let svg = std::fs::read_to_string(dir.path().join(format!("figures/{stem}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"), "{stem}");
+        assert!(dir.path().join(format!("figures/{stem}.png")).exists(), "{stem}.png");
+    }
+    let f = |r: &std::collections::HashMap<String, String>, k: &str| r[k].parse::<f64>().unwrap_or(f64::NAN);
+    // Every experiment's energy balance closes.
+    let e = read_table(&dir.path().join("tables/dynamic_experiments.csv"));
+    assert_eq!(e.len(), 4);
+    for r in &e {
+        assert!(f(r, "relative residual") < 1e-3, "{r:?}");
+        assert_eq!(f(r, "samples"), 3000.0);
+        assert!(r["stopped"].is_empty(), "{r:?}");
+    }
+    // The steady map: at each power the gap temperature falls and the force rises with the roll speed; at
+    // each speed the temperature rises and the force falls with the power.
+    let m = read_table(&dir.path().join("tables/dynamic_steady_map.csv"));
+    let ok: Vec<_> = m.iter().filter(|r| f(r, "gap temperature (K)").is_finite()).collect();
+    assert!(ok.len() >= 15, "{} steady points", ok.len());
+    for a in &ok {
+        for b in &ok {
+            let (pa, pb) = (f(a, "heating power (W)"), f(b, "heating power (W)"));
+            let (wa, wb) = (f(a, "roll speed (rpm)"), f(b, "roll speed (rpm)"));
+            let (ta, tb) = (f(a, "gap temperature (K)"), f(b, "gap temperature (K)"));
+            let (fa, fb) = (f(a, "roll force (N)"), f(b, "roll force (N)"));
+            if pa == pb && wa < wb {
+                assert!(ta > tb && fa < fb, "{a:?} vs {b:?}");
+            }
+            if wa == wb && pa < pb {
+                assert!(ta < tb && fa > fb, "{a:?} vs {b:?}");
+            }
+        }
+    }
+    // Identified DC gains against the linearization's (an independent path: the Jacobian of the
+    // continuous-time model at the nominal point).
+    let id = read_table(&dir.path().join("tables/dynamic_identification.csv"));
+    let find = |exp: &str, io: &str, model: &str| {
+        id.iter()
+            .find(|r| r["experiment"] == exp && r["input → output"] == io && r["model"].starts_with(model))
+            .unwrap_or_else(|| panic!("{exp} {io} {model} missing"))
+    };
+    for (exp, io, tol) in [
+        ("1", "actuator_voltage → mean_pressure", 0.2),
+        ("2", "roll_speed_reference → gap_temperature", 0.3),
+        ("4", "heating_power → gap_temperature", 0.05),
+    ] {
+        let r = find(exp, io, "1 pole");
+        let (g, lin) = (f(r, "DC gain"), f(r, "linearization DC gain"));
+        println!("experiment {exp}, {io}: identified DC gain {g:.4e}, linearization {lin:.4e}");
+        assert!(((g - lin) / lin).abs() < tol, "{r:?}");
+        assert!(f(r, "fit estimation (%)") > 50.0, "{r:?}");
+    }
+    assert_eq!(id.iter().filter(|r| r["experiment"] == "thesis, exp. 1").count(), 4);
+}
