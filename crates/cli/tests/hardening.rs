@@ -107,6 +107,10 @@ fn sizes_beyond_the_limits_are_refused_naming_the_field() {
     refused(&["compare", "--ts", "1e-9"], &["--ts"]);
     refused(&["compare", "--step-percent=-1000"], &["--step-percent"]);
     refused(&["bench", "rl", "--steps", "1000000000000"], &["--steps", "10000000"]);
+    refused(
+        &["model", "rolling", "--profile-points", "1000000000000"],
+        &["--profile-points", "100000"],
+    );
     let pol = dir.path().join("none");
     refused(
         &["evaluate", "--policy", s(&pol), "--references", "1000000000"],

@@ -46,6 +46,10 @@ pub struct ScaledSs {
 /// `col` (times `f`) and row norm `row` (divided by `f`) within a factor 2 of each other, or `None` when that
 /// would not lower `col + row` by at least 5 % (the iteration has converged for this index).
 pub(crate) fn power_of_two_factor(col: f64, row: f64) -> Option<f64> {
+    // Non-finite norms (an overflowed companion matrix) cannot be balanced; the loops below would not end.
+    if !(col.is_finite() && row.is_finite()) {
+        return None;
+    }
     let radix = 2.0f64;
     let s = col + row;
     let mut f = 1.0;

@@ -17,6 +17,8 @@ pub mod discretize;
 pub mod domain;
 pub mod error;
 pub mod export;
+#[cfg(test)]
+mod fuzz;
 mod hqr;
 pub mod linalg;
 pub mod matrix_eq;

@@ -50,7 +50,7 @@ pub struct RollingArgs {
     /// Draft h_0 - h_f in metres.
     #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
     reduction: f64,
-    /// Points of the printed pressure profile over the contact arc.
+    /// Points of the printed pressure profile over the contact arc (at most 100000).
     #[arg(long, default_value_t = 11)]
     profile_points: usize,
 }
@@ -111,6 +111,12 @@ fn rolling(a: RollingArgs) -> anyhow::Result<()> {
     let p = load_params(&a.model.common, &a.model.params)?;
     let m = RollingModel::new(p.rolling.clone()).map_err(|e| input_error(e.to_string()))?;
     let s = m.solve_reduction(a.reduction).map_err(|e| input_error(e.to_string()))?;
+    crate::common::at_most(
+        "--profile-points",
+        a.profile_points,
+        100_000,
+        "points of the printed profile",
+    )?;
     let profile = s.pressure_profile(a.profile_points.max(2));
     if a.model.common.json {
         let mut v = serde_json::to_value(&s).context("serializing the rolling state")?;

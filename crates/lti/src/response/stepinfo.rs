@@ -327,11 +327,12 @@ pub fn stepinfo_known_stability(
     let grid = |tfinal: f64| -> Vec<f64> {
         match sys.ts() {
             Some(ts) => {
-                let npts = ((tfinal / ts).ceil() as usize + 1).max(20);
+                // saturating: a horizon of 1e308 s must not overflow the count (or allocate it)
+                let npts = ((tfinal / ts).ceil() as usize).saturating_add(1).clamp(20, 10_000_000);
                 (0..npts).map(|k| k as f64 * ts).collect()
             }
             None => {
-                let npts = ((tfinal / h0).ceil() as usize + 1).clamp(2000, 20000);
+                let npts = ((tfinal / h0).ceil() as usize).saturating_add(1).clamp(2000, 20000);
                 let h = tfinal / (npts - 1) as f64;
                 (0..npts).map(|k| k as f64 * h).collect()
             }

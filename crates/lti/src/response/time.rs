@@ -761,7 +761,7 @@ pub fn time_vector(sys: &Ss, t_final: Option<f64>, dt: Option<f64>, kind: Respon
         }
         let npts = match t_final {
             Some(t) => (t / ts + 1e-9).floor() as usize + 1,
-            None => ((tfinal / ts).ceil() as usize + 1).clamp(20, 5000),
+            None => ((tfinal / ts).ceil() as usize).saturating_add(1).clamp(20, 5000),
         };
         return Ok((0..npts).map(|k| k as f64 * ts).collect());
     }
@@ -769,13 +769,13 @@ pub fn time_vector(sys: &Ss, t_final: Option<f64>, dt: Option<f64>, kind: Respon
         (Some(t), Some(h)) => (t, h),
         (Some(t), None) => {
             let (_, h) = default_horizon(sys, kind)?;
-            let npts = ((t / h).ceil() as usize + 1).clamp(100, 5000);
+            let npts = ((t / h).ceil() as usize).saturating_add(1).clamp(100, 5000);
             (t, t / (npts - 1) as f64)
         }
         (None, Some(h)) => (default_horizon(sys, kind)?.0, h),
         (None, None) => {
             let (t, h) = default_horizon(sys, kind)?;
-            let npts = ((t / h).ceil() as usize + 1).clamp(100, 5000);
+            let npts = ((t / h).ceil() as usize).saturating_add(1).clamp(100, 5000);
             (t, t / (npts - 1) as f64)
         }
     };
