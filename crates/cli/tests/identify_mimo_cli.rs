@@ -204,3 +204,26 @@ fn constant_data_is_refused_with_the_reason() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("denominator"), "{}", stderr(&out));
 }
+
+#[test]
+fn unknown_method_is_refused_even_for_siso_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let u: Vec<f64> = (0..300).map(|k| ((k / 9) % 2) as f64).collect();
+    let y: Vec<f64> = (0..300).map(|k| (k as f64 * 0.1).sin()).collect();
+    write_csv(&csv, &["u", "y"], &[u, y]);
+    for (flag, value) in [("--method", "arx"), ("--denominator", "shared")] {
+        let out = cefas()
+            .arg("identify")
+            .arg(&csv)
+            .args(["--input", "u", "--output", "y", "--ts", "0.1", "--np", "1", flag, value])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(
+            stderr(&out).contains(&flag[2..]) && stderr(&out).contains(value),
+            "{}",
+            stderr(&out)
+        );
+    }
+}

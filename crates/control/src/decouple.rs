@@ -23,10 +23,10 @@
 //!   [`inverse_decoupler`]). A strictly proper plant has an improper inverse: use a static or the simplified
 //!   decoupler.
 //! - **Runtime** ([`DecentralizedPid`]): one [`DiscretePid`] per output computes the "virtual" input `v_i`
-//!   from `r_i - y_i`; the decoupler maps `v` to the paired physical inputs (`u_{π(i)} = (W v)_i`, the decoupler
-//!   designed for the plant with its inputs reordered by the pairing). Anti-windup: each PID is told the
-//!   virtual input that corresponds to the applied one, `v_a = W(0)^{-1} P^T u_a` (exact for a static
-//!   decoupler; the steady-state inverse for a dynamic one).
+//!   from `r_i - y_i` (a missing reference reads 0); the decoupler maps `v` to the paired physical inputs
+//!   (`u_{π(i)} = (W v)_i`, the decoupler designed for the plant with its inputs reordered by the pairing).
+//!   Anti-windup: each PID is told the virtual input that corresponds to the applied one,
+//!   `v_a = W(0)^{-1} P^T u_a` (exact for a static decoupler; the steady-state inverse for a dynamic one).
 
 use cefas_lti::linalg::{self, Mat};
 use cefas_lti::{poly, Ss, Tf, C64};
@@ -510,7 +510,7 @@ impl Controller for DecentralizedPid {
     fn update(&mut self, _t: f64, r: &[f64], y: &[f64], u: &mut [f64]) {
         let (n, nx) = (self.n, self.nx);
         for i in 0..n {
-            self.v[i] = self.loops[i].step(r[i], y[i]);
+            self.v[i] = self.loops[i].step(r.get(i).copied().unwrap_or(0.0), y[i]);
         }
         for i in 0..n {
             let cx: f64 = (0..nx).map(|q| self.wc[i * nx + q] * self.x[q]).sum();

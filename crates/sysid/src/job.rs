@@ -92,11 +92,22 @@ impl IdentifySpec {
 
     /// Whether the job is multi-input or multi-output, or uses N4SID (then [`run_mimo`] runs it).
     pub fn is_mimo(&self) -> bool {
-        self.inputs.len() > 1 || self.outputs.len() > 1 || self.method.as_deref() == Some("n4sid")
+        self.inputs.len() > 1 || self.outputs.len() > 1 || self.method.as_deref().is_some_and(|m| m != "tfest")
     }
 
-    /// The tfest options (delay of a SISO estimate; `auto-shared` is the per-pair search for SISO data).
+    /// The tfest options (delay of a SISO estimate; `auto-shared` is the per-pair search for SISO data); checks
+    /// the names of `method` and `denominator`.
     pub fn tfest_options(&self) -> Result<TfestOptions> {
+        if let Some(d) = self
+            .denominator
+            .as_deref()
+            .filter(|d| !["separate", "common"].contains(d))
+        {
+            return Err(SysidError::param("denominator", d, "expected separate or common"));
+        }
+        if let Some(m) = self.method.as_deref().filter(|m| !["tfest", "n4sid"].contains(m)) {
+            return Err(SysidError::param("method", m, "expected tfest or n4sid"));
+        }
         let max = self.max_delay.unwrap_or(10);
         let delay = match self.delay.as_deref().unwrap_or("0") {
             "auto" | "auto-shared" => Delay::Search { max },
