@@ -105,3 +105,32 @@ fn inverse_decoupler_inverts_the_plant() {
     let zl = rga_at(&sys, 2.0).unwrap();
     assert!((l[0][0] - zl[0][0]).norm() < 0.05, "{} vs {}", l[0][0], zl[0][0]);
 }
+
+#[test]
+fn lqi_without_enough_inputs_is_refused_not_a_panic() {
+    // one input, two outputs: two integrators cannot both be driven to zero (the augmented pair is not
+    // stabilizable); the Riccati solver reports it as an error
+    let sys = Ss::from_rows(
+        &[vec![-1.0, 0.0], vec![0.0, -2.0]],
+        &[vec![1.0], vec![1.0]],
+        &[vec![1.0, 0.0], vec![0.0, 1.0]],
+        &[vec![0.0], vec![0.0]],
+    )
+    .unwrap();
+    let w = MimoLqiWeights::unit(1, 2);
+    let r = MimoLqiController::design(&sys, 0.1, &w, &[0.0], &[0.0, 0.0]);
+    assert!(r.is_err(), "designed an LQI with 1 input for 2 outputs");
+    // a non-square plant with more inputs than outputs is fine
+    let sys = Ss::from_rows(
+        &[vec![-1.0, 0.0], vec![0.0, -2.0]],
+        &[vec![1.0, 0.0, 0.5], vec![0.0, 1.0, 0.5]],
+        &[vec![1.0, 0.0], vec![0.0, 1.0]],
+        &[vec![0.0; 3], vec![0.0; 3]],
+    )
+    .unwrap();
+    let c = MimoLqiController::design(&sys, 0.1, &MimoLqiWeights::unit(3, 2), &[0.0; 3], &[0.0; 2]).unwrap();
+    assert_eq!((c.n_controls(), c.n_measurements()), (3, 2));
+    // a wrong operating point size names the field
+    let err = MimoLqiController::design(&sys, 0.1, &MimoLqiWeights::unit(3, 2), &[0.0; 2], &[0.0; 2]).unwrap_err();
+    assert!(err.to_string().contains("u0"), "{err}");
+}

@@ -279,3 +279,26 @@ fn tfest_mimo_rejects_bad_delay_matrix() {
     let err = tfest_mimo(&data, 2, 1, &opts).unwrap_err();
     assert!(err.to_string().contains("delay"), "{err}");
 }
+
+#[test]
+fn n4sid_selection_bounds_are_checked() {
+    let f = fixture();
+    let g = &f["n4sid"];
+    let data = IdData::new(rows(&g["y"]), rows(&g["u"]), 1.0).unwrap();
+    let opts = N4sidOptions {
+        block_rows: 6,
+        ..N4sidOptions::default()
+    };
+    for sel in [
+        OrderSelection::Aic { max_order: 6 },
+        OrderSelection::Aic { max_order: 0 },
+        OrderSelection::Fixed(9),
+    ] {
+        let err = n4sid_select(&data, &opts, sel).unwrap_err();
+        assert!(matches!(err, SysidError::InvalidParam { .. }), "{sel:?}: {err}");
+    }
+    // compare_ss refuses data with other channel counts
+    let one = data.select(0, 0).unwrap();
+    let r = n4sid_select(&data, &opts, OrderSelection::Fixed(3)).unwrap();
+    assert!(compare_ss(&r.result.model, &one).is_err());
+}
