@@ -141,6 +141,45 @@ impl Table {
         self.rows.push(cells);
     }
 
+    /// The ranked table of an order sweep ([`cefas_sysid::sweep::sweep`]): rank, model, orders, delay, fits on
+    /// the estimation, validation and each cross-validation set (`cross_names`), MSE, FPE, AIC, stability.
+    /// `cefas identify sweep` prints it as Markdown; the report's identification tables use the same type.
+    pub fn from_sweep(rows: &[cefas_sysid::sweep::SweepRow], cross_names: &[&str]) -> Self {
+        let cross: Vec<String> = cross_names.iter().map(|c| format!("fit {c} (%)")).collect();
+        let mut header: Vec<&str> = vec![
+            "rank",
+            "model",
+            "poles",
+            "zeros",
+            "delay",
+            "fit est. (%)",
+            "fit val. (%)",
+        ];
+        header.extend(cross.iter().map(String::as_str));
+        header.extend(["MSE", "FPE", "AIC", "stable"]);
+        let mut t = Table::new("sweep", "Order sweep, ranked by validation fit", &header);
+        for (i, r) in rows.iter().enumerate() {
+            let mut cells: Vec<Cell> = vec![
+                Cell::Num((i + 1) as f64),
+                r.name.as_str().into(),
+                Cell::Num(r.n_poles as f64),
+                Cell::Num(r.n_zeros as f64),
+                Cell::Num(r.delay as f64),
+                Cell::Num(r.fit_estimation),
+                Cell::Num(r.fit_validation),
+            ];
+            cells.extend(r.fit_cross.iter().map(|f| Cell::Num(*f)));
+            cells.extend([
+                Cell::Num(r.mse),
+                Cell::Num(r.fpe),
+                Cell::Num(r.aic),
+                if r.stable { "yes" } else { "no" }.into(),
+            ]);
+            t.row(cells);
+        }
+        t
+    }
+
     /// The table as Markdown (numbers with 4 significant digits), for terminals and documents.
     pub fn to_markdown(&self) -> String {
         let mut o = String::new();
