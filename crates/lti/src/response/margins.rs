@@ -880,6 +880,70 @@ pub fn disk_margin(l: &Ss) -> Result<DiskMargin> {
     Ok(disk(&loop_from_ss(l)?))
 }
 
+/// The global minimum of `|1 + L(jw)|` over all frequencies, end points included: the stability margin as the
+/// distance of the Nyquist curve from `-1` (the reciprocal of the sensitivity peak `||S||_inf`).
+///
+/// The interior local minima of [`AllMargins::stability_margins`] miss a minimum at an end point and, on a
+/// coarse grid, a narrow one; here `|1 + L|` is evaluated on the adaptive Nyquist grid
+/// ([`crate::response::freq::auto_frequency_grid_tf`], dense at resonances and crossings), the smallest value
+/// refined by golden-section search between its neighbours, and compared with the limits `w -> 0` (where `L`
+/// is finite) and `w -> inf` (continuous, proper `L`) or the Nyquist frequency (discrete). Returns
+/// `(min |1 + L|, w)`, `w = inf` for the high-frequency limit.
+pub fn global_stability_margin_tf(l: &Tf) -> Result<(f64, f64)> {
+    use crate::response::freq::{auto_frequency_grid_tf, AutoGridOptions};
+    let opts = AutoGridOptions {
+        nyquist: true,
+        ..Default::default()
+    };
+    let w = auto_frequency_grid_tf(l, &opts)?;
+    let domain = l.domain();
+    let dist = |x: f64| (l.eval(eval_point(domain, x)) + C64::new(1.0, 0.0)).norm();
+    let mut best = (f64::INFINITY, f64::NAN);
+    let d: Vec<f64> = w.iter().map(|&x| dist(x)).collect();
+    if let Some(k) = (0..d.len())
+        .filter(|&k| d[k].is_finite())
+        .min_by(|&a, &b| d[a].total_cmp(&d[b]))
+    {
+        let (a, b) = (w[k.saturating_sub(1)], w[(k + 1).min(w.len() - 1)]);
+        let (x, v) = if b > a {
+            golden_max(&mut |x| -dist(x), a, b)
+        } else {
+            (w[k], -d[k])
+        };
+        best = if -v <= d[k] { (-v, x) } else { (d[k], w[k]) };
+    }
+    let dc = dist(0.0);
+    if dc.is_finite() && dc < best.0 {
+        best = (dc, 0.0);
+    }
+    match domain {
+        Domain::Continuous if l.is_proper() => {
+            let nd = poly::degree(l.num());
+            let dd = poly::degree(l.den());
+            let (num, den) = (poly::trim(l.num()), poly::trim(l.den()));
+            let l_inf = if nd == dd { num[0] / den[0] } else { 0.0 };
+            let v = (l_inf + 1.0).abs();
+            if v < best.0 {
+                best = (v, f64::INFINITY);
+            }
+        }
+        Domain::Discrete { ts } => {
+            let wn = std::f64::consts::PI / ts;
+            let v = dist(wn);
+            if v.is_finite() && v < best.0 {
+                best = (v, wn);
+            }
+        }
+        _ => {}
+    }
+    if !best.0.is_finite() {
+        return Err(LtiError::Unsupported(
+            "global stability margin: |1 + L| is not finite at any frequency of the grid".into(),
+        ));
+    }
+    Ok(best)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1016,68 +1080,4 @@ mod tests {
         }
         assert!(compared >= 1990, "only {compared} loops compared");
     }
-}
-
-/// The global minimum of `|1 + L(jw)|` over all frequencies, end points included: the stability margin as the
-/// distance of the Nyquist curve from `-1` (the reciprocal of the sensitivity peak `||S||_inf`).
-///
-/// The interior local minima of [`AllMargins::stability_margins`] miss a minimum at an end point and, on a
-/// coarse grid, a narrow one; here `|1 + L|` is evaluated on the adaptive Nyquist grid
-/// ([`crate::response::freq::auto_frequency_grid_tf`], dense at resonances and crossings), the smallest value
-/// refined by golden-section search between its neighbours, and compared with the limits `w -> 0` (where `L`
-/// is finite) and `w -> inf` (continuous, proper `L`) or the Nyquist frequency (discrete). Returns
-/// `(min |1 + L|, w)`, `w = inf` for the high-frequency limit.
-pub fn global_stability_margin_tf(l: &Tf) -> Result<(f64, f64)> {
-    use crate::response::freq::{auto_frequency_grid_tf, AutoGridOptions};
-    let opts = AutoGridOptions {
-        nyquist: true,
-        ..Default::default()
-    };
-    let w = auto_frequency_grid_tf(l, &opts)?;
-    let domain = l.domain();
-    let dist = |x: f64| (l.eval(eval_point(domain, x)) + C64::new(1.0, 0.0)).norm();
-    let mut best = (f64::INFINITY, f64::NAN);
-    let d: Vec<f64> = w.iter().map(|&x| dist(x)).collect();
-    if let Some(k) = (0..d.len())
-        .filter(|&k| d[k].is_finite())
-        .min_by(|&a, &b| d[a].total_cmp(&d[b]))
-    {
-        let (a, b) = (w[k.saturating_sub(1)], w[(k + 1).min(w.len() - 1)]);
-        let (x, v) = if b > a {
-            golden_max(&mut |x| -dist(x), a, b)
-        } else {
-            (w[k], -d[k])
-        };
-        best = if -v <= d[k] { (-v, x) } else { (d[k], w[k]) };
-    }
-    let dc = dist(0.0);
-    if dc.is_finite() && dc < best.0 {
-        best = (dc, 0.0);
-    }
-    match domain {
-        Domain::Continuous if l.is_proper() => {
-            let nd = poly::degree(l.num());
-            let dd = poly::degree(l.den());
-            let (num, den) = (poly::trim(l.num()), poly::trim(l.den()));
-            let l_inf = if nd == dd { num[0] / den[0] } else { 0.0 };
-            let v = (l_inf + 1.0).abs();
-            if v < best.0 {
-                best = (v, f64::INFINITY);
-            }
-        }
-        Domain::Discrete { ts } => {
-            let wn = std::f64::consts::PI / ts;
-            let v = dist(wn);
-            if v.is_finite() && v < best.0 {
-                best = (v, wn);
-            }
-        }
-        _ => {}
-    }
-    if !best.0.is_finite() {
-        return Err(LtiError::Unsupported(
-            "global stability margin: |1 + L| is not finite at any frequency of the grid".into(),
-        ));
-    }
-    Ok(best)
 }

@@ -24,5 +24,4 @@ mod stepinfo;
 mod system;
 mod tf;
 mod zpk;
-#[allow(dead_code)]
 mod common;

@@ -3,7 +3,6 @@
 //! keeps CI's link time down). Run one module with `cargo test --workspace --test suite MODULE::`.
 
 mod adam;
-#[allow(dead_code)]
 mod common_plants;
 mod ddpg;
 mod env;
