@@ -121,7 +121,12 @@ fn every_figure_is_a_valid_svg_with_axes_and_data() {
             // axes: tick labels and axis descriptions
             assert!(svg.matches("<text").count() >= 10, "{rel}: too few text elements");
             assert!(
-                svg.contains("axis") || svg.contains("time (s)") || svg.contains("(rad/s)") || svg.contains("episode"),
+                svg.contains("axis")
+                    || svg.contains("time (s)")
+                    || svg.contains("(rad/s)")
+                    || svg.contains("episode")
+                    || svg.contains("(mm)")
+                    || svg.contains("(rad)"),
                 "{rel}: no axis label"
             );
             // data: a long polyline, or markers (pole-zero maps)
@@ -191,11 +196,13 @@ fn tf051_table_counts_rhp_poles_and_distance_to_critical_point() {
         let l = if r["loop"] == "tf051" { tf.clone() } else { tf.neg() };
         let m = cefas_lti::response::margins::margins_tf(&l).unwrap();
         let all = cefas_lti::response::margins::all_margins_tf(&l).unwrap();
+        // the global minimum of |1 + L| (issue 16: the smallest interior local minimum missed end points)
+        let (sm, sm_w) = cefas_lti::response::margins::global_stability_margin_tf(&l).unwrap();
         for (col, v) in [
             ("gain margin", m.gain_margin),
             ("phase margin (deg)", m.phase_margin),
-            ("stability margin min |1 + L|", m.stability_margin),
-            ("at ω (rad/s)", m.sm_frequency),
+            ("stability margin min |1 + L|", sm),
+            ("at ω (rad/s)", sm_w),
         ] {
             let got = num(r, col);
             assert!(
@@ -651,8 +658,22 @@ fn comparison_has_pid_lqg_and_rl_for_every_identified_plant() {
         .unwrap();
     assert!((num(r, "rise time (s)") - 1.44).abs() < 0.05);
     let line = read_csv(&run.dir.path().join("tables/table5_2_line.csv"));
-    assert_eq!(line.len(), 2);
+    assert_eq!(line.len(), 3, "thesis gains, cefas PIDF, thesis gains as run");
     assert!(close(num(&line[0], "Kp"), 6.6, 1e-12), "thesis gain ×1e6");
+    // issue 16: the "as run" row (preset thesis-as-run, linearized at its trim) within 10 % of table 5.2 row 1
+    let as_run = line.iter().find(|r| r["controller"].contains("as run")).unwrap();
+    for (col, thesis) in [
+        ("rise time (s) cefas", 0.03),
+        ("settling time (s) cefas", 0.52),
+        ("overshoot (%) cefas", 14.7),
+    ] {
+        let v = num(as_run, col);
+        assert!(
+            (v - thesis).abs() < 0.1 * thesis,
+            "as run {col}: {v} vs thesis {thesis}"
+        );
+    }
+    assert_eq!(as_run["stability cefas"], "Stable");
 }
 
 #[test]
