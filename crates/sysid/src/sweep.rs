@@ -116,39 +116,3 @@ pub fn sweep(est: &IdData, val: &IdData, cross: &[&IdData], opts: &SweepOptions)
     rows.sort_by(|a, b| b.fit_validation.total_cmp(&a.fit_validation));
     Ok(rows)
 }
-
-/// The ranked table as Markdown (rank, name, fits, MSE, FPE, AIC, stability).
-pub fn table_markdown(rows: &[SweepRow], cross_names: &[&str]) -> String {
-    let mut s = String::from("| rank | model | poles | zeros | delay | fit est. (%) | fit val. (%) |");
-    for c in cross_names {
-        s.push_str(&format!(" fit {c} (%) |"));
-    }
-    s.push_str(" MSE | FPE | AIC | stable |\n|---|---|---|---|---|---|---|");
-    for _ in cross_names {
-        s.push_str("---|");
-    }
-    s.push_str("---|---|---|---|\n");
-    for (i, r) in rows.iter().enumerate() {
-        s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.2} | {:.2} |",
-            i + 1,
-            r.name,
-            r.n_poles,
-            r.n_zeros,
-            r.delay,
-            r.fit_estimation,
-            r.fit_validation
-        ));
-        for f in &r.fit_cross {
-            s.push_str(&format!(" {f:.2} |"));
-        }
-        s.push_str(&format!(
-            " {:.4e} | {:.4e} | {:.2} | {} |\n",
-            r.mse,
-            r.fpe,
-            r.aic,
-            if r.stable { "yes" } else { "no" }
-        ));
-    }
-    s
-}

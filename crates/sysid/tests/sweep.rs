@@ -7,7 +7,7 @@ mod common;
 use cefas_lti::{Plant, Ss, SsPlant};
 use cefas_sysid::input::B3Preset;
 use cefas_sysid::preprocess::{detrend, split_at, Detrend};
-use cefas_sysid::sweep::{sweep, table_markdown, SweepOptions};
+use cefas_sysid::sweep::{sweep, SweepOptions};
 use cefas_sysid::IdData;
 use common::fixture;
 use rand::SeedableRng;
@@ -50,11 +50,8 @@ fn b3_preset_actuator_sweep_table() {
     for w in table.windows(2) {
         assert!(w[0].fit_validation >= w[1].fit_validation);
     }
-    let md = table_markdown(&table, &["all"]);
-    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep_table.md");
-    std::fs::write(&out, &md).unwrap();
-    println!("{md}\nwritten to {}", out.display());
-    assert!(md.contains("| 1 | tf"));
+    // (the Markdown table is the report's Table::from_sweep: crates/thesis/tests/document.rs)
+    assert!(table[0].name.starts_with("tf"), "{}", table[0].name);
     // the input-to-pressure path is the actuator's integrator followed by a mildly nonlinear static map: low
     // orders already fit well and the nonlinearity caps the fit below 100 %
     assert!(

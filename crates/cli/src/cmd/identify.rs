@@ -10,7 +10,7 @@ use anyhow::Result;
 use cefas_lti::{model_file::model_to_value, Model};
 use cefas_sysid::compare::compare_tf;
 use cefas_sysid::job::{parse_poles, prepare, run_mimo, siso_text, IdentifySpec, Prepared};
-use cefas_sysid::sweep::{sweep, table_markdown, SweepOptions};
+use cefas_sysid::sweep::{sweep, SweepOptions};
 use cefas_sysid::tfest::tfest;
 use cefas_sysid::SysidError;
 use serde_json::json;
@@ -230,7 +230,10 @@ fn run_sweep(s: SweepArgs) -> Result<()> {
     if s.common.json {
         print_json(&serde_json::to_value(&rows)?);
     } else {
-        print!("{}", table_markdown(&rows, &[]));
+        print!(
+            "{}",
+            cefas_thesis::report::document::Table::from_sweep(&rows, &[]).to_markdown()
+        );
     }
     Ok(())
 }
