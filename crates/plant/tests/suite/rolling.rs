@@ -16,7 +16,7 @@ fn rel(a: f64, b: f64) -> f64 {
 
 #[test]
 fn matches_the_scipy_quad_fixture() {
-    let f: Value = serde_json::from_str(include_str!("data/rolling.json")).unwrap();
+    let f: Value = serde_json::from_str(include_str!("../data/rolling.json")).unwrap();
     let m = model();
     for c in f["cases"].as_array().unwrap() {
         let g = |k: &str| c[k].as_f64().unwrap();

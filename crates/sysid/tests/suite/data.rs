@@ -1,10 +1,9 @@
 //! IdData: CSV/XLSX import with column selection, errors naming row and column, slicing, merging, CSV export.
 
-mod common;
 
 use cefas_sysid::data::{parse_csv_table, read, Column, Layout};
 use cefas_sysid::{IdData, SysidError};
-use common::data_path;
+use crate::common::data_path;
 
 fn layout(y: &str, u: &str, ts: Option<f64>, time: Option<&str>) -> Layout {
     Layout {

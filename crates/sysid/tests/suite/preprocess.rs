@@ -1,10 +1,9 @@
 //! Preprocessing: detrending, clipping, Butterworth filters against scipy.signal, decimation, splitting.
 
-mod common;
 
 use cefas_sysid::preprocess::{butter, decimate, detrend, detrend_signal, split_at, split_fraction, Band, Detrend};
 use cefas_sysid::IdData;
-use common::{fixture, vecf};
+use crate::common::{fixture, vecf};
 
 #[test]
 fn detrend_mean_and_linear() {

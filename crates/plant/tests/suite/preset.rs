@@ -10,7 +10,7 @@ use cefas_plant::PlantError;
 use serde_json::Value;
 
 fn fixture() -> Value {
-    serde_json::from_str(include_str!("data/thesis_as_run.json")).unwrap()
+    serde_json::from_str(include_str!("../data/thesis_as_run.json")).unwrap()
 }
 
 fn nums(v: &Value) -> Vec<f64> {

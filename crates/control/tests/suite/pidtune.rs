@@ -8,7 +8,7 @@ use cefas_lti::Tf;
 use serde_json::Value;
 
 fn fixture() -> Value {
-    serde_json::from_str(include_str!("data/pid.json")).unwrap()
+    serde_json::from_str(include_str!("../data/pid.json")).unwrap()
 }
 
 fn vecf(v: &Value) -> Vec<f64> {
@@ -208,7 +208,7 @@ fn simc_from_the_half_rule() {
 }
 
 fn pid_eval_fixture() -> Value {
-    serde_json::from_str(include_str!("data/pid_eval_margins.json")).unwrap()
+    serde_json::from_str(include_str!("../data/pid_eval_margins.json")).unwrap()
 }
 
 /// `analyze_loop` takes its margins from the one margin routine of cefas-lti: on a filtered PD loop with two

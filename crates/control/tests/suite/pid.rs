@@ -6,7 +6,7 @@ use cefas_lti::{Plant, SsPlant, Tf};
 use serde_json::Value;
 
 fn fixture() -> Value {
-    serde_json::from_str(include_str!("data/pid.json")).unwrap()
+    serde_json::from_str(include_str!("../data/pid.json")).unwrap()
 }
 
 fn vecf(v: &Value) -> Vec<f64> {

@@ -10,7 +10,7 @@ use rand::{Rng, SeedableRng};
 use serde_json::Value;
 
 fn fixture() -> Value {
-    serde_json::from_str(include_str!("data/actuator.json")).unwrap()
+    serde_json::from_str(include_str!("../data/actuator.json")).unwrap()
 }
 
 fn vecf(v: &Value) -> Vec<f64> {

@@ -19,7 +19,7 @@ fn step_info(
 }
 
 fn fixture() -> Value {
-    serde_json::from_str(include_str!("data/pid.json")).unwrap()
+    serde_json::from_str(include_str!("../data/pid.json")).unwrap()
 }
 
 fn vecf(v: &Value) -> Vec<f64> {
