@@ -157,9 +157,17 @@ impl DdpgParams {
         }
         crate::limits::check_layers("DdpgParams.actor_hidden", &self.actor_hidden)?;
         crate::limits::check_layers("DdpgParams.critic_state_hidden", &self.critic_state_hidden)?;
-        crate::limits::at_most("DdpgParams.critic_common", self.critic_common, crate::limits::MAX_LAYER_WIDTH)?;
+        crate::limits::at_most(
+            "DdpgParams.critic_common",
+            self.critic_common,
+            crate::limits::MAX_LAYER_WIDTH,
+        )?;
         crate::limits::at_most("DdpgParams.minibatch", self.minibatch, crate::limits::MAX_MINIBATCH)?;
-        crate::limits::at_most("DdpgParams.buffer_length", self.buffer_length, crate::limits::MAX_BUFFER_LENGTH)?;
+        crate::limits::at_most(
+            "DdpgParams.buffer_length",
+            self.buffer_length,
+            crate::limits::MAX_BUFFER_LENGTH,
+        )?;
         if !(0.0..=1.0).contains(&self.discount) {
             return bad("discount", &self.discount, "must be in [0, 1]");
         }

@@ -88,7 +88,11 @@ impl TrainParams {
         if self.window == 0 {
             return Err(RlError::invalid("TrainParams.window", 0, "must be positive"));
         }
-        crate::limits::at_most("TrainParams.max_episodes", self.max_episodes, crate::limits::MAX_EPISODES)?;
+        crate::limits::at_most(
+            "TrainParams.max_episodes",
+            self.max_episodes,
+            crate::limits::MAX_EPISODES,
+        )?;
         crate::limits::at_most(
             "TrainParams.eval_references",
             self.eval_references,

@@ -353,7 +353,7 @@ impl Column {
 
 /// A numeric table read from CSV or XLSX: optional header and rows of finite numbers.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Table {
+pub struct DataTable {
     /// Column names (from the header, or `col1..` when there was none).
     pub names: Vec<String>,
     /// Whether the file had a header row.
@@ -362,7 +362,7 @@ pub struct Table {
     pub columns: Vec<Vec<f64>>,
 }
 
-impl Table {
+impl DataTable {
     /// Index of a column.
     pub fn index(&self, c: &Column) -> Result<usize> {
         let available = || self.names.join(", ");
@@ -428,7 +428,7 @@ impl Layout {
     }
 
     /// Builds [`IdData`] from a table.
-    pub fn apply(&self, t: &Table) -> Result<IdData> {
+    pub fn apply(&self, t: &DataTable) -> Result<IdData> {
         let n = t.n_rows();
         if n < 2 {
             return Err(SysidError::TooFewSamples {
@@ -536,7 +536,7 @@ fn is_header(fields: &[String]) -> bool {
     })
 }
 
-fn table_from_rows(rows: Vec<Vec<String>>) -> Result<Table> {
+fn table_from_rows(rows: Vec<Vec<String>>) -> Result<DataTable> {
     let mut it = rows.into_iter().enumerate().peekable();
     let first = match it.peek() {
         Some((_, r)) => r.clone(),
@@ -573,7 +573,7 @@ fn table_from_rows(rows: Vec<Vec<String>>) -> Result<Table> {
             columns[j].push(parse_cell(f, line, &names[j])?);
         }
     }
-    Ok(Table {
+    Ok(DataTable {
         names,
         has_header,
         columns,
@@ -581,7 +581,7 @@ fn table_from_rows(rows: Vec<Vec<String>>) -> Result<Table> {
 }
 
 /// Reads a CSV (comma, semicolon, tab or whitespace separated; separator guessed from the first line).
-pub fn read_csv_table(path: &Path) -> Result<Table> {
+pub fn read_csv_table(path: &Path) -> Result<DataTable> {
     let text = std::fs::read_to_string(path).map_err(|e| SysidError::Io {
         path: path.display().to_string(),
         reason: e.to_string(),
@@ -589,8 +589,8 @@ pub fn read_csv_table(path: &Path) -> Result<Table> {
     parse_csv_table(&text)
 }
 
-/// Parses CSV text into a [`Table`].
-pub fn parse_csv_table(text: &str) -> Result<Table> {
+/// Parses CSV text into a [`DataTable`].
+pub fn parse_csv_table(text: &str) -> Result<DataTable> {
     let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
     let sep = [b',', b';', b'\t'].into_iter().find(|c| first.as_bytes().contains(c));
     let rows: Vec<Vec<String>> = match sep {
@@ -619,7 +619,7 @@ pub fn parse_csv_table(text: &str) -> Result<Table> {
 }
 
 /// Reads the first worksheet (or `sheet`) of an XLSX/XLS/ODS workbook with calamine.
-pub fn read_xlsx_table(path: &Path, sheet: Option<&str>) -> Result<Table> {
+pub fn read_xlsx_table(path: &Path, sheet: Option<&str>) -> Result<DataTable> {
     use calamine::{open_workbook_auto, Data, Reader};
     let io = |reason: String| SysidError::Io {
         path: path.display().to_string(),

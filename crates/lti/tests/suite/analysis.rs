@@ -1,10 +1,9 @@
 //! Analysis against python-control / scipy golden values (tools/gen_lti_analysis.py) and the thesis facts.
 
-
+use crate::common::*;
 use cefas_lti::analysis::{self, GramKind};
 use cefas_lti::linalg::{self, Mat};
 use cefas_lti::{convert, Ss, C64};
-use crate::common::*;
 
 #[test]
 fn poles_match_the_fixture() {

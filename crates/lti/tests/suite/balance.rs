@@ -1,10 +1,9 @@
 //! State scaling (ssbal-like) of badly scaled models.
 
-
+use crate::common::*;
 use cefas_lti::analysis;
 use cefas_lti::balance::{apply_scaling, ssbal};
 use cefas_lti::linalg;
-use crate::common::*;
 
 #[test]
 fn actuator_scaling_is_powers_of_two_and_improves_conditioning() {

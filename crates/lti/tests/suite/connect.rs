@@ -1,11 +1,10 @@
 //! Interconnections and minimal realizations.
 
-
+use crate::common::*;
 use cefas_lti::analysis;
 use cefas_lti::connect::{self, minreal_ss, minreal_tf};
 use cefas_lti::linalg::{self, Mat};
 use cefas_lti::{convert, LtiError, Ss, Tf, C64};
-use crate::common::*;
 
 fn g_at(sys: &Ss, w: f64) -> faer::Mat<C64> {
     analysis::freq_eval(sys, w).unwrap()

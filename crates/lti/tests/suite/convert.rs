@@ -1,10 +1,9 @@
 //! tf <-> ss <-> zpk conversions against scipy (tools/gen_lti_analysis.py fixture).
 
-
+use crate::common::*;
 use cefas_lti::analysis;
 use cefas_lti::convert::{self, Model};
 use cefas_lti::{linalg, Tf, C64};
-use crate::common::*;
 
 fn pad(p: &[f64], n: usize) -> Vec<f64> {
     let mut v = vec![0.0; n.saturating_sub(p.len())];

@@ -5,6 +5,7 @@
 mod analysis;
 mod balance;
 mod care;
+mod common;
 mod connect;
 mod convert;
 mod dare;
@@ -24,4 +25,3 @@ mod stepinfo;
 mod system;
 mod tf;
 mod zpk;
-mod common;

@@ -1,10 +1,9 @@
 //! ARX and OE on data from a discrete model whose coefficients come from scipy's zoh discretization.
 
-
+use crate::common::{fixture, vecf};
 use cefas_sysid::arx::arx;
 use cefas_sysid::oe::oe;
 use cefas_sysid::IdData;
-use crate::common::{fixture, vecf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};

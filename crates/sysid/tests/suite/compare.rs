@@ -1,13 +1,12 @@
 //! Fit figures (MATLAB definitions, checked by hand), compare with estimated initial state, residual tests,
 //! cross-validation.
 
-
+use crate::common::{fixture, vecf};
 use cefas_lti::Tf;
 use cefas_sysid::compare::{compare_tf, cross_validate, residuals, simulate_tf};
 use cefas_sysid::fit::{fit_percent, metrics};
 use cefas_sysid::tfest::InitialCondition;
 use cefas_sysid::IdData;
-use crate::common::{fixture, vecf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};

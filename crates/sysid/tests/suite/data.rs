@@ -1,9 +1,8 @@
 //! IdData: CSV/XLSX import with column selection, errors naming row and column, slicing, merging, CSV export.
 
-
+use crate::common::data_path;
 use cefas_sysid::data::{parse_csv_table, read, Column, Layout};
 use cefas_sysid::{IdData, SysidError};
-use crate::common::data_path;
 
 fn layout(y: &str, u: &str, ts: Option<f64>, time: Option<&str>) -> Layout {
     Layout {

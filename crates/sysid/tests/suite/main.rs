@@ -3,6 +3,7 @@
 //! keeps CI's link time down). Run one module with `cargo test --workspace --test suite MODULE::`.
 
 mod arx;
+mod common;
 mod compare;
 mod data;
 mod input;
@@ -11,4 +12,3 @@ mod n4sid;
 mod preprocess;
 mod sweep;
 mod tfest;
-mod common;

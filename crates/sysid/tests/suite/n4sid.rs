@@ -1,9 +1,8 @@
 //! Subspace identification on the raw hair-dryer data against SLICOT IB01AD's published singular values.
 
-
+use crate::common::{fixture, hairdryer, vecf};
 use cefas_sysid::n4sid::{n4sid, order_by_gap, N4sidOptions, SubspaceMethod};
 use cefas_sysid::IdData;
-use crate::common::{fixture, hairdryer, vecf};
 
 /// SLICOT-Reference examples/results/IB01AD.res (METH = 'M', NOBR = 15, raw data), printed to 4 decimals.
 const SLICOT_SV: [f64; 15] = [

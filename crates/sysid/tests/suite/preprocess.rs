@@ -1,9 +1,8 @@
 //! Preprocessing: detrending, clipping, Butterworth filters against scipy.signal, decimation, splitting.
 
-
+use crate::common::{fixture, vecf};
 use cefas_sysid::preprocess::{butter, decimate, detrend, detrend_signal, split_at, split_fraction, Band, Detrend};
 use cefas_sysid::IdData;
-use crate::common::{fixture, vecf};
 
 #[test]
 fn detrend_mean_and_linear() {

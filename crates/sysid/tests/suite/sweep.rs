@@ -2,13 +2,12 @@
 //! here with cefas_lti::SsPlant), a static map stands in for the rolling model (the plant crate is not a
 //! dependency of cefas-sysid), the order sweep ranks tf{p}{z} models and writes the table.
 
-
+use crate::common::fixture;
 use cefas_lti::{Plant, Ss, SsPlant};
 use cefas_sysid::input::B3Preset;
 use cefas_sysid::preprocess::{detrend, split_at, Detrend};
 use cefas_sysid::sweep::{sweep, SweepOptions};
 use cefas_sysid::IdData;
-use crate::common::fixture;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

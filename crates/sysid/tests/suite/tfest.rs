@@ -1,11 +1,10 @@
 //! tfest: round trips from known continuous models (scipy zoh simulations) and the real hair-dryer data against a
 //! scipy least-squares output-error reference.
 
-
+use crate::common::{fixture, hairdryer, vecf};
 use cefas_sysid::preprocess::{detrend, split_at, Detrend};
 use cefas_sysid::tfest::{tfest, Delay, InitialCondition, TfestOptions};
 use cefas_sysid::IdData;
-use crate::common::{fixture, hairdryer, vecf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};

@@ -5,7 +5,8 @@ use cefas_thesis::study::table_5_2::as_run_linearized_row;
 
 #[test]
 fn as_run_row_reproduces_table_5_2_row_1() {
-    let f: serde_json::Value = serde_json::from_str(include_str!("../../../plant/tests/data/thesis_as_run.json")).unwrap();
+    let f: serde_json::Value =
+        serde_json::from_str(include_str!("../../../plant/tests/data/thesis_as_run.json")).unwrap();
     let row = as_run_linearized_row();
     assert!(row.stable, "{row:?}");
     let want = |k: &str| f[k].as_f64().unwrap();
