@@ -143,3 +143,26 @@ proptest! {
         }
     }
 }
+
+/// The inputs on which the properties above failed (kept in `proptest-regressions/fuzz.txt` too): each used to
+/// hang or panic and now finishes.
+#[test]
+fn the_cases_fuzzing_found_finish() {
+    // A denominator led by 2.2e-308: its companion matrix overflows, and balancing looped forever on it.
+    let t = Tf::new(
+        &[5.96, 1.7976931348623157e308, 1e-300],
+        &[2.2250738585072014e-308, 8.0e-309, -2.32, 0.0, 8.72],
+    );
+    if let Ok(t) = t {
+        let _ = t.poles();
+    }
+    // 0.54/(s + 2.2e-308): a step horizon of 1e308 s overflowed the sample count of the step information.
+    let m = crate::Model::Tf(Tf::new(&[0.54], &[1.0, 2.2250738585072014e-308]).unwrap());
+    let doc = analysis_json(&analyze_model(&m));
+    assert!(doc.get("step_info").is_some());
+    // ts = 1e-308: the Nyquist frequency is infinite and the margin grid overflowed its point count.
+    let s = r#"{"ss": {"a": [[0]], "b": [[0]], "c": [[0]], "d": [[0]]}, "ts": 9.94671220771904e-309}"#;
+    if let Ok(m) = model_from_str(s) {
+        let _ = analysis_json(&analyze_model(&m));
+    }
+}

@@ -487,7 +487,8 @@ pub fn dense_frequencies_clustered(
     zeta_max: f64,
     half_steps: i32,
 ) -> Vec<f64> {
-    let n = (((hi - lo) * per_decade as f64).ceil() as usize).max(2) + 1;
+    // clamped: a non-finite or absurd range of decades must not overflow the count (or allocate it)
+    let n = (((hi - lo) * per_decade as f64).ceil() as usize).clamp(2, 1_000_000) + 1;
     let mut w = logspace(lo, hi, n);
     let (wl, wh) = (10f64.powf(lo), 10f64.powf(hi));
     for &(wn, zeta) in feat {
@@ -510,7 +511,8 @@ pub fn dense_frequencies_clustered(
 /// A dense, sorted grid over `[10^lo, 10^hi]`: `per_decade` log-spaced points plus clusters around each
 /// feature `(wn, zeta)` spaced by `0.2 max(zeta, 1e-9) wn` out to `+-30` steps.
 pub fn dense_frequencies(feat: &[(f64, f64)], lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
-    let n = (((hi - lo) * per_decade as f64).ceil() as usize).max(2) + 1;
+    // clamped: a non-finite or absurd range of decades must not overflow the count (or allocate it)
+    let n = (((hi - lo) * per_decade as f64).ceil() as usize).clamp(2, 1_000_000) + 1;
     let mut w = logspace(lo, hi, n);
     let (wl, wh) = (10f64.powf(lo), 10f64.powf(hi));
     for &(wn, zeta) in feat {
@@ -525,7 +527,9 @@ pub fn dense_frequencies(feat: &[(f64, f64)], lo: f64, hi: f64, per_decade: usiz
             }
         }
     }
-    w.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+    // a non-finite range (a sample time of 1e-308) gives non-finite points: dropped, never compared
+    w.retain(|x| x.is_finite());
+    w.sort_by(|a, b| a.total_cmp(b));
     w.dedup_by(|a, b| (*a - *b).abs() <= 1e-15 * b.abs());
     w
 }

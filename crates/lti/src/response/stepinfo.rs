@@ -328,7 +328,7 @@ pub fn stepinfo_known_stability(
         match sys.ts() {
             Some(ts) => {
                 // saturating: a horizon of 1e308 s must not overflow the count (or allocate it)
-                let npts = ((tfinal / ts).ceil() as usize).saturating_add(1).clamp(20, 10_000_000);
+                let npts = ((tfinal / ts).ceil() as usize).saturating_add(1).clamp(20, 1_000_000);
                 (0..npts).map(|k| k as f64 * ts).collect()
             }
             None => {
