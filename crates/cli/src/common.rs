@@ -20,17 +20,9 @@ pub struct CommonArgs {
     pub json: bool,
 }
 
-/// An error in what the user gave (file, option, value): printed as `error: ...` with exit code 2.
-#[derive(Debug)]
-pub struct InputError(pub String);
-
-impl std::fmt::Display for InputError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for InputError {}
+/// An error in what the user gave (file, option, value): printed as `error: ...` with exit code 2. The one
+/// input-error type of the workspace, the study's.
+pub use cefas_thesis::InputError;
 
 /// Builds an input error (exit code 2) as an `anyhow::Error`.
 pub fn input_error(msg: impl Into<String>) -> anyhow::Error {
@@ -116,11 +108,19 @@ pub fn read_problem(path: &Path) -> anyhow::Result<ProblemFile> {
 }
 
 /// Loads the plant parameters from `--params` or `--config` (the same TOML form); errors exit with code 2.
-pub fn load_params(common: &CommonArgs, params: &Option<PathBuf>) -> anyhow::Result<PlantParams> {
-    let path = match (params, &common.config) {
-        (Some(_), Some(_)) => return Err(input_error("give either --params or --config, not both")),
-        (Some(p), None) | (None, Some(p)) => p,
-        (None, None) => return Ok(PlantParams::default()),
+pub fn load_params(
+    common: &CommonArgs,
+    params: &Option<PathBuf>,
+    preset: &Option<String>,
+) -> anyhow::Result<PlantParams> {
+    let path = match (params, &common.config, preset) {
+        (Some(_), Some(_), _) => return Err(input_error("give either --params or --config, not both")),
+        (Some(_), _, Some(_)) | (_, Some(_), Some(_)) => {
+            return Err(input_error("give either --preset or a parameter file, not both"))
+        }
+        (None, None, Some(name)) => return PlantParams::preset(name).map_err(|e| input_error(e.to_string())),
+        (Some(p), None, None) | (None, Some(p), None) => p,
+        (None, None, None) => return Ok(PlantParams::default()),
     };
     PlantParams::from_file(path).map_err(|e| input_error(e.to_string()))
 }

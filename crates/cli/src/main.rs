@@ -20,33 +20,33 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// LTI analysis of a model file: poles, zeros, structure, step/impulse/Bode responses.
-    Lti(cmd::lti::Args),
+    Lti(cmd::lti::LtiArgs),
     /// Solve a continuous (care) or discrete (dare) algebraic Riccati equation from a JSON problem.
-    Riccati(cmd::riccati::Args),
+    Riccati(cmd::riccati::RiccatiArgs),
     /// Design LQR, Kalman (lqe), LQG or LQI controllers from a JSON problem.
-    Design(cmd::design::Args),
+    Design(cmd::design::DesignArgs),
     /// The plant models: actuator, reduced actuator, hot rolling, the coupled line.
-    Model(cmd::model::Args),
+    Model(cmd::model::ModelCmdArgs),
     /// Simulate the nonlinear line open loop.
-    Simulate(cmd::simulate::Args),
+    Simulate(cmd::simulate::SimulateArgs),
     /// Identify a continuous-time transfer function from measured data (and order sweeps).
-    Identify(cmd::identify::Args),
+    Identify(cmd::identify::IdentifyArgs),
     /// Design an identification input signal (PRBS, RBS, RGS, multisine) and write it to CSV.
-    Input(cmd::input::Args),
+    Input(cmd::input::InputArgs),
     /// PID tuning and evaluation.
-    Pid(cmd::pid::Args),
+    Pid(cmd::pid::PidArgs),
     /// Run every controller on every thesis plant and print table 5.2's columns side by side.
-    Compare(cmd::compare::Args),
+    Compare(cmd::compare::CompareArgs),
     /// Train the DDPG (or TD3) agent on a plant.
-    Train(cmd::train::Args),
+    Train(cmd::train::TrainArgs),
     /// Evaluate a trained policy beside PID and LQG.
-    Evaluate(cmd::evaluate::Args),
+    Evaluate(cmd::evaluate::EvaluateArgs),
     /// Built-in benchmarks.
-    Bench(cmd::bench::Args),
+    Bench(cmd::bench::BenchArgs),
     /// Plot a model's step, Bode, Nyquist, root locus or pole-zero map to SVG/PNG.
-    Plot(cmd::plot::Args),
+    Plot(cmd::plot::PlotArgs),
     /// Reproduce the thesis' figures and tables as an HTML report.
-    Reproduce(cmd::reproduce::Args),
+    Reproduce(cmd::reproduce::ReproduceArgs),
 }
 
 fn main() {
@@ -76,9 +76,7 @@ fn main() {
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
-        let input = e.chain().any(|c| {
-            c.downcast_ref::<common::InputError>().is_some() || c.downcast_ref::<cefas_thesis::InputError>().is_some()
-        });
+        let input = e.chain().any(|c| c.downcast_ref::<common::InputError>().is_some());
         let code = if input { 2 } else { 1 };
         std::process::exit(code);
     }

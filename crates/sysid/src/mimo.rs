@@ -153,14 +153,14 @@ struct MisoPolys {
 }
 
 #[derive(Clone, Copy)]
-struct Shape {
+struct MimoShape {
     nu: usize,
     n: usize,
     m: usize,
     common: bool,
 }
 
-impl Shape {
+impl MimoShape {
     fn n_params(&self) -> usize {
         if self.common {
             self.n + self.nu * (self.m + 1)
@@ -282,7 +282,7 @@ fn miso_sim(p: &MisoPolys, u: &[Vec<f64>], ts: f64, fit_to: Option<&[f64]>) -> O
 /// One output's normalized problem (`Ts = 1`, unit-RMS signals, inputs delayed).
 struct Miso {
     exps: Vec<(Vec<f64>, Vec<Vec<f64>>)>,
-    shape: Shape,
+    shape: MimoShape,
     ic: InitialCondition,
     stable: bool,
 }
@@ -399,7 +399,7 @@ impl Miso {
 
     /// Numerators by linear least squares for fixed denominators (and initial states with `Estimate`).
     fn ls_numerators(&self, dens: &[Vec<f64>], den_of: &[usize]) -> Option<Vec<f64>> {
-        let Shape { nu, m, .. } = self.shape;
+        let MimoShape { nu, m, .. } = self.shape;
         let n_s = self.n_samples();
         let nb = nu * (m + 1);
         let nfree = if self.ic == InitialCondition::Estimate {
@@ -495,7 +495,7 @@ pub fn tfest_mimo(data: &IdData, n_poles: usize, n_zeros: usize, opts: &MimoTfes
         }
     }
     data.check_excitation()?;
-    let shape = Shape {
+    let shape = MimoShape {
         nu,
         n: n_poles,
         m: n_zeros,
@@ -577,12 +577,12 @@ enum DelayPlan {
 fn estimate_output(
     data: &IdData,
     i: usize,
-    sh: Shape,
+    sh: MimoShape,
     plan: &DelayPlan,
     opts: &MimoTfestOptions,
 ) -> Result<MisoEstimate> {
     let ts = data.ts();
-    let Shape { nu, n, m, .. } = sh;
+    let MimoShape { nu, n, m, .. } = sh;
     // 1. SISO estimates per pair (denominators and, with a search, delays).
     let mut dens = vec![];
     let mut delays = vec![];

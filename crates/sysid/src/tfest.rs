@@ -138,7 +138,7 @@ struct Exp {
 }
 
 /// The normalized problem.
-struct Problem {
+struct TfestProblem {
     exps: Vec<Exp>,
     n: usize,
     m: usize,
@@ -284,7 +284,7 @@ fn is_stable(den: &[f64]) -> bool {
     poly::roots(den).map(|r| r.iter().all(|z| z.re < 0.0)).unwrap_or(false)
 }
 
-impl Problem {
+impl TfestProblem {
     fn n_samples(&self) -> usize {
         self.exps.iter().map(|e| e.y.len()).sum()
     }
@@ -627,7 +627,7 @@ fn estimate_with_delay(
             u: delay_signal(&e.u[0], delay).iter().map(|v| v / su).collect(),
         })
         .collect();
-    let prob = Problem {
+    let prob = TfestProblem {
         exps,
         n,
         m,

@@ -14,13 +14,13 @@ use crate::common::{at_most, input_error, jf, no_config, print_json, CommonArgs}
 
 /// Arguments of `cefas bench`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct BenchArgs {
     #[command(subcommand)]
-    what: What,
+    what: BenchWhat,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum What {
+enum BenchWhat {
     /// DDPG: environment steps with one gradient update each, per second.
     Rl(RlArgs),
 }
@@ -36,8 +36,8 @@ struct RlArgs {
 }
 
 /// Runs `cefas bench`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let What::Rl(a) = args.what;
+pub fn run(args: BenchArgs) -> anyhow::Result<()> {
+    let BenchWhat::Rl(a) = args.what;
     no_config(&a.common, "bench rl", "its only input is --steps")?;
     if a.steps == 0 {
         return Err(input_error("--steps must be positive"));

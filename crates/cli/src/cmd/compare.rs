@@ -19,7 +19,7 @@ pub const MIN_TS: f64 = 1e-5;
 
 /// Arguments of `cefas compare`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct CompareArgs {
     /// Output format: markdown, csv or json (`--json` is the same as `--format json`).
     #[arg(long)]
     format: Option<String>,
@@ -38,7 +38,7 @@ pub struct Args {
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Config {
+struct CompareConfig {
     format: Option<String>,
     pressure: Option<f64>,
     step_percent: Option<f64>,
@@ -46,10 +46,10 @@ struct Config {
 }
 
 /// Runs `cefas compare`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let cfg: Config = match &args.common.config {
+pub fn run(args: CompareArgs) -> anyhow::Result<()> {
+    let cfg: CompareConfig = match &args.common.config {
         Some(p) => read_config(p)?,
-        None => Config::default(),
+        None => CompareConfig::default(),
     };
     let format = if args.common.json {
         "json".to_string()

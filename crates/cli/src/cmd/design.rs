@@ -14,25 +14,25 @@ use crate::common::{input_error, no_config, print_json, read_problem, CommonArgs
 
 /// Arguments of `cefas design`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct DesignArgs {
     #[command(subcommand)]
-    kind: Kind,
+    kind: DesignKind,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Kind {
+enum DesignKind {
     /// Linear-quadratic regulator (lqr, or dlqr with "ts").
-    Lqr(Problem),
+    Lqr(DesignFile),
     /// Steady-state Kalman filter (lqe, or dlqe with "ts").
-    Lqe(Problem),
+    Lqe(DesignFile),
     /// LQG regulator (thesis eq. 2.5) and its closed loop with the plant.
-    Lqg(Problem),
+    Lqg(DesignFile),
     /// LQR with integral action on the tracking error.
-    Lqi(Problem),
+    Lqi(DesignFile),
 }
 
 #[derive(Debug, clap::Args)]
-struct Problem {
+struct DesignFile {
     /// JSON problem file.
     problem: PathBuf,
     #[command(flatten)]
@@ -40,12 +40,12 @@ struct Problem {
 }
 
 /// Runs `cefas design`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: DesignArgs) -> anyhow::Result<()> {
     let (kind, p) = match args.kind {
-        Kind::Lqr(p) => ("lqr", p),
-        Kind::Lqe(p) => ("lqe", p),
-        Kind::Lqg(p) => ("lqg", p),
-        Kind::Lqi(p) => ("lqi", p),
+        DesignKind::Lqr(p) => ("lqr", p),
+        DesignKind::Lqe(p) => ("lqe", p),
+        DesignKind::Lqg(p) => ("lqg", p),
+        DesignKind::Lqi(p) => ("lqi", p),
     };
     no_config(&p.common, "design", "the problem file holds every input")?;
     let out = design_problem(kind, &read_problem(&p.problem)?).map_err(|e| input_error(e.0))?;

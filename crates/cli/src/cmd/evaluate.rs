@@ -26,7 +26,7 @@ pub const MAX_REFERENCES: usize = 1000;
 
 /// Arguments of `cefas evaluate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct EvaluateArgs {
     /// Directory written by `cefas train` (policy.json, config.json).
     #[arg(long, value_name = "DIR")]
     pub policy: PathBuf,
@@ -46,7 +46,7 @@ pub struct Args {
 /// TOML keys of `cefas evaluate --config`.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct EvalConfig {
+struct EvaluateConfig {
     plant: Option<String>,
     references: Option<usize>,
     seed: Option<u64>,
@@ -59,10 +59,10 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> anyhow::
 }
 
 /// Runs `cefas evaluate`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let over: EvalConfig = match &args.common.config {
+pub fn run(args: EvaluateArgs) -> anyhow::Result<()> {
+    let over: EvaluateConfig = match &args.common.config {
         Some(p) => read_config(p)?,
-        None => EvalConfig::default(),
+        None => EvaluateConfig::default(),
     };
     let n = args.references.or(over.references).unwrap_or(20);
     let seed = args.seed.or(over.seed).unwrap_or(EVAL_SEED);

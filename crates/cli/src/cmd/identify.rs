@@ -20,7 +20,7 @@ use crate::common::{input_error, jf, print_json, read_config, CommonArgs};
 /// Arguments of `cefas identify`.
 #[derive(Debug, clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
-pub struct Args {
+pub struct IdentifyArgs {
     #[command(subcommand)]
     sub: Option<Sub>,
     #[command(flatten)]
@@ -158,7 +158,7 @@ fn load(d: &DataArgs, flags: IdentifySpec, common: &CommonArgs) -> Result<(Ident
 }
 
 /// Runs `cefas identify`.
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: IdentifyArgs) -> Result<()> {
     if let Some(Sub::Sweep(s)) = args.sub {
         return run_sweep(s);
     }

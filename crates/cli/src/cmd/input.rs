@@ -26,13 +26,13 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 
 /// Arguments of `cefas input`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct InputArgs {
     #[command(subcommand)]
-    kind: Kind,
+    kind: InputKind,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Kind {
+enum InputKind {
     /// Maximum-length pseudo-random binary sequence.
     Prbs(SignalArgs),
     /// Random binary signal (sign of band-limited Gaussian noise).
@@ -156,25 +156,25 @@ fn summary(json: bool, out: &Option<PathBuf>, v: serde_json::Value) {
 }
 
 /// Runs `cefas input`.
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: InputArgs) -> Result<()> {
     let bad = |e: cefas_sysid::SysidError| input_error(e.to_string());
     match args.kind {
-        Kind::Prbs(a) => {
+        InputKind::Prbs(a) => {
             let u = prbs(&options(&a)?, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
             write(&a.out, a.ts, &[("u", &u)])?;
             summary(a.common.json, &a.out, json!({"kind": "prbs", "samples": u.len()}));
         }
-        Kind::Rbs(a) => {
+        InputKind::Rbs(a) => {
             let u = rbs(&options(&a)?, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
             write(&a.out, a.ts, &[("u", &u)])?;
             summary(a.common.json, &a.out, json!({"kind": "rbs", "samples": u.len()}));
         }
-        Kind::Rgs(a) => {
+        InputKind::Rgs(a) => {
             let u = rgs(&options(&a)?, &mut ChaCha8Rng::seed_from_u64(a.seed)).map_err(bad)?;
             write(&a.out, a.ts, &[("u", &u)])?;
             summary(a.common.json, &a.out, json!({"kind": "rgs", "samples": u.len()}));
         }
-        Kind::Multisine(s) => {
+        InputKind::Multisine(s) => {
             let a = &s.signal;
             let opts = options(a)?;
             let skip = s.grid_skip.max(1);
@@ -210,7 +210,7 @@ pub fn run(args: Args) -> Result<()> {
                 json!({"kind": "multisine", "samples": m.u.len(), "crest_factor": m.crest_factor, "freqs": m.freqs}),
             );
         }
-        Kind::B3(b) => {
+        InputKind::B3(b) => {
             no_config(&b.common, "input", "the B.3 preset is fixed")?;
             let s = B3Preset::default()
                 .generate(&mut ChaCha8Rng::seed_from_u64(b.seed))

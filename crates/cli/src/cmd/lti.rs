@@ -29,7 +29,7 @@ use crate::common::{input_error, print_json, read_config, read_model, with_stdou
 
 /// Arguments of `cefas lti`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct LtiArgs {
     #[command(subcommand)]
     cmd: LtiCmd,
 }
@@ -116,7 +116,7 @@ fn config(common: &CommonArgs) -> anyhow::Result<LtiConfig> {
 }
 
 /// Runs `cefas lti`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: LtiArgs) -> anyhow::Result<()> {
     match args.cmd {
         LtiCmd::Analyze(a) => analyze(a),
         LtiCmd::Step(a) => time_response(a, ResponseKind::Step),

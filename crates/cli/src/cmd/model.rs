@@ -15,13 +15,13 @@ use crate::common::{input_error, jf, load_params, print_json, CommonArgs};
 
 /// Arguments of `cefas model`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct ModelCmdArgs {
     #[command(subcommand)]
-    what: What,
+    what: ModelWhat,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum What {
+enum ModelWhat {
     /// The 7-state actuator of script B.1: transfer functions, poles, zeros, ranks, PBH.
     Actuator(ModelArgs),
     /// The 5-state reduced actuator of script B.1.
@@ -29,7 +29,7 @@ enum What {
     /// Every quantity of one hot-rolling pass (friction hill, forces, torque, power, pressures).
     Rolling(RollingArgs),
     /// The coupled line: trim at a target output and its Jacobian linearization.
-    Line(LineArgs),
+    Line(ModelLineArgs),
 }
 
 /// Flags shared by the model subcommands.
@@ -40,6 +40,9 @@ pub struct ModelArgs {
     /// Plant parameter file (TOML: [rolling], [actuator], [line]); defaults are thesis tables 3.1 and 3.2.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
+    /// A built-in parameter preset: `default` or `thesis-as-run` (script B.1's plant, docs/model.md).
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
 }
 
 /// Arguments of `cefas model rolling`.
@@ -57,7 +60,7 @@ pub struct RollingArgs {
 
 /// Arguments of `cefas model line`.
 #[derive(Debug, clap::Args)]
-pub struct LineArgs {
+pub struct ModelLineArgs {
     #[command(flatten)]
     model: ModelArgs,
     /// Target output of the trim, in output units (MPa of mean pressure by default).
@@ -66,7 +69,7 @@ pub struct LineArgs {
 }
 
 fn actuator(kind: ActuatorModelKind, a: ModelArgs) -> anyhow::Result<()> {
-    let p = load_params(&a.common, &a.params)?;
+    let p = load_params(&a.common, &a.params, &a.preset)?;
     let act = Actuator::new(kind, &p.actuator).map_err(|e| input_error(e.to_string()))?;
     let sys = act.ss_position()?;
     let s = structure::analyze(&sys)?;
@@ -108,7 +111,7 @@ fn actuator(kind: ActuatorModelKind, a: ModelArgs) -> anyhow::Result<()> {
 }
 
 fn rolling(a: RollingArgs) -> anyhow::Result<()> {
-    let p = load_params(&a.model.common, &a.model.params)?;
+    let p = load_params(&a.model.common, &a.model.params, &a.model.preset)?;
     let m = RollingModel::new(p.rolling.clone()).map_err(|e| input_error(e.to_string()))?;
     let s = m.solve_reduction(a.reduction).map_err(|e| input_error(e.to_string()))?;
     crate::common::at_most(
@@ -164,8 +167,8 @@ fn rolling(a: RollingArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn line(a: LineArgs) -> anyhow::Result<()> {
-    let p = load_params(&a.model.common, &a.model.params)?;
+fn line(a: ModelLineArgs) -> anyhow::Result<()> {
+    let p = load_params(&a.model.common, &a.model.params, &a.model.preset)?;
     let l = Line::new(&p).map_err(|e| input_error(e.to_string()))?;
     let t = trim(&l, a.target).map_err(|e| input_error(e.to_string()))?;
     let lin = linearize(&l, &t)?;
@@ -203,11 +206,11 @@ fn line(a: LineArgs) -> anyhow::Result<()> {
 }
 
 /// Runs `cefas model`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: ModelCmdArgs) -> anyhow::Result<()> {
     match args.what {
-        What::Actuator(a) => actuator(ActuatorModelKind::Full, a),
-        What::ActuatorReduced(a) => actuator(ActuatorModelKind::Reduced, a),
-        What::Rolling(a) => rolling(a),
-        What::Line(a) => line(a),
+        ModelWhat::Actuator(a) => actuator(ActuatorModelKind::Full, a),
+        ModelWhat::ActuatorReduced(a) => actuator(ActuatorModelKind::Reduced, a),
+        ModelWhat::Rolling(a) => rolling(a),
+        ModelWhat::Line(a) => line(a),
     }
 }

@@ -13,7 +13,7 @@ use crate::common::{input_error, print_json, read_config, read_model, CommonArgs
 
 /// Arguments of `cefas pid`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct PidArgs {
     #[command(subcommand)]
     cmd: PidCmd,
 }
@@ -87,7 +87,7 @@ struct TuneConfig {
 /// TOML keys of `cefas pid eval --config`.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct EvalConfig {
+struct PidEvalConfig {
     kp: Option<f64>,
     ki: Option<f64>,
     kd: Option<f64>,
@@ -95,7 +95,7 @@ struct EvalConfig {
 }
 
 /// Runs `cefas pid`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: PidArgs) -> anyhow::Result<()> {
     match args.cmd {
         PidCmd::Tune(a) => tune(a),
         PidCmd::Eval(a) => eval(a),
@@ -181,9 +181,9 @@ fn tune(a: TuneArgs) -> anyhow::Result<()> {
 }
 
 fn eval(a: EvalArgs) -> anyhow::Result<()> {
-    let cfg: EvalConfig = match &a.common.config {
+    let cfg: PidEvalConfig = match &a.common.config {
         Some(p) => read_config(p)?,
-        None => EvalConfig::default(),
+        None => PidEvalConfig::default(),
     };
     let plant = siso_tf(&a.model)?;
     let kp = a.kp.or(cfg.kp).unwrap_or(0.0);

@@ -16,7 +16,7 @@ use crate::common::{self, CommonArgs};
 
 /// The figure to draw.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum Kind {
+enum PlotKind {
     /// Step response over time.
     Step,
     /// Impulse response over time.
@@ -33,10 +33,10 @@ enum Kind {
 
 /// Arguments of `cefas plot`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct PlotArgs {
     /// What to draw.
     #[arg(value_enum)]
-    kind: Kind,
+    kind: PlotKind,
     /// The model file (`{"tf": {"num": [..], "den": [..]}, "ts": null}`, `{"ss": ..}` or `{"zpk": ..}`).
     model: PathBuf,
     /// Output file; `.svg` is written, and a `.png` copy beside it.
@@ -79,7 +79,7 @@ struct PlotConfig {
 }
 
 /// Runs `cefas plot`.
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: PlotArgs) -> Result<()> {
     let cfg: PlotConfig = match &args.common.config {
         Some(p) => common::read_config(p)?,
         None => PlotConfig::default(),
@@ -125,12 +125,12 @@ pub fn run(args: Args) -> Result<()> {
         .unwrap_or_default();
     let title = args.title.or(cfg.title);
     let kind = match args.kind {
-        Kind::Step => ModelFigureKind::Step,
-        Kind::Impulse => ModelFigureKind::Impulse,
-        Kind::Bode => ModelFigureKind::Bode,
-        Kind::Nyquist => ModelFigureKind::Nyquist,
-        Kind::Rlocus => ModelFigureKind::Rlocus,
-        Kind::Pzmap => ModelFigureKind::Pzmap,
+        PlotKind::Step => ModelFigureKind::Step,
+        PlotKind::Impulse => ModelFigureKind::Impulse,
+        PlotKind::Bode => ModelFigureKind::Bode,
+        PlotKind::Nyquist => ModelFigureKind::Nyquist,
+        PlotKind::Rlocus => ModelFigureKind::Rlocus,
+        PlotKind::Pzmap => ModelFigureKind::Pzmap,
     };
     let fig = figure_for(kind, &tf, &name, title.as_deref(), t_final, points, w_min, w_max)?;
     let out = if args.out.extension().is_some() {

@@ -11,7 +11,7 @@ use crate::common::{self, CommonArgs};
 
 /// Arguments of `cefas reproduce`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct ReproduceArgs {
     /// Folder for the report (index.html, figures/, tables/); created if missing.
     #[arg(long, short, default_value = "report", value_name = "DIR")]
     out: PathBuf,
@@ -29,7 +29,7 @@ pub struct Args {
 }
 
 /// Runs `cefas reproduce`.
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: ReproduceArgs) -> Result<()> {
     let cfg = match &args.common.config {
         Some(p) => report::read_scenario(p)?,
         None => report::Config::default(),

@@ -15,21 +15,21 @@ use crate::common::{input_error, no_config, print_json, read_problem, CommonArgs
 
 /// Arguments of `cefas riccati`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct RiccatiArgs {
     #[command(subcommand)]
-    kind: Kind,
+    kind: RiccatiKind,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum Kind {
+enum RiccatiKind {
     /// Continuous-time: 0 = A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q, or 0 = Q + A^T X + X A - X G X.
-    Care(Problem),
+    Care(RiccatiFile),
     /// Discrete-time: 0 = A^T X A - X - (A^T X B + S)(R + B^T X B)^-1 (B^T X A + S^T) + Q.
-    Dare(Problem),
+    Dare(RiccatiFile),
 }
 
 #[derive(Debug, clap::Args)]
-struct Problem {
+struct RiccatiFile {
     /// JSON file with "a", "b", "q", "r" (optional "s"), or "a", "g", "q".
     problem: PathBuf,
     #[command(flatten)]
@@ -37,10 +37,10 @@ struct Problem {
 }
 
 /// Runs `cefas riccati`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: RiccatiArgs) -> anyhow::Result<()> {
     let (discrete, p) = match args.kind {
-        Kind::Care(p) => (false, p),
-        Kind::Dare(p) => (true, p),
+        RiccatiKind::Care(p) => (false, p),
+        RiccatiKind::Dare(p) => (true, p),
     };
     no_config(&p.common, "riccati", "the problem file holds every input")?;
     let sol = riccati_problem(&read_problem(&p.problem)?, discrete).map_err(|e| input_error(e.0))?;

@@ -20,15 +20,15 @@ const LINE_MAX_SUBSTEPS: f64 = 1e9;
 
 /// Arguments of `cefas simulate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct SimulateArgs {
     #[command(subcommand)]
-    what: What,
+    what: SimulateWhat,
 }
 
 #[derive(Debug, clap::Subcommand)]
-enum What {
+enum SimulateWhat {
     /// Voltage -> actuator -> gap -> rolling -> pressure, with the supply and stroke limits.
-    Line(LineArgs),
+    Line(SimulateLineArgs),
     /// The dynamic line's steady state at a draft, roll speed and heating power (defaults: `[nominal]`).
     Steady(SteadyArgs),
     /// Thesis table 3.3's experiment N (1-4) on the dynamic line: CSV (stdout, or with XLSX under --out).
@@ -110,12 +110,15 @@ fn experiment(a: ExperimentArgs) -> anyhow::Result<()> {
 
 /// Arguments of `cefas simulate line`.
 #[derive(Debug, clap::Args)]
-pub struct LineArgs {
+pub struct SimulateLineArgs {
     #[command(flatten)]
     common: CommonArgs,
     /// Plant parameter file (TOML); defaults are thesis tables 3.1 and 3.2.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
+    /// A built-in parameter preset: `default` or `thesis-as-run`.
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
     /// Constant voltage (V) from t = 0.
     #[arg(
         long,
@@ -166,8 +169,8 @@ fn read_profile(path: &PathBuf) -> anyhow::Result<Vec<(f64, f64)>> {
     Ok(rows)
 }
 
-fn line(a: LineArgs) -> anyhow::Result<()> {
-    let mut p = load_params(&a.common, &a.params)?;
+fn line(a: SimulateLineArgs) -> anyhow::Result<()> {
+    let mut p = load_params(&a.common, &a.params, &a.preset)?;
     if let Some(x0) = a.initial_position {
         p.line.initial_position_m = x0;
     }
@@ -237,10 +240,10 @@ fn line(a: LineArgs) -> anyhow::Result<()> {
 }
 
 /// Runs `cefas simulate`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     match args.what {
-        What::Line(a) => line(a),
-        What::Steady(a) => steady(a),
-        What::Experiment(a) => experiment(a),
+        SimulateWhat::Line(a) => line(a),
+        SimulateWhat::Steady(a) => steady(a),
+        SimulateWhat::Experiment(a) => experiment(a),
     }
 }

@@ -41,7 +41,7 @@ use crate::common::{input_error, jf, no_config, print_json, CommonArgs};
 
 /// Arguments of `cefas train`.
 #[derive(Debug, clap::Args)]
-pub struct Args {
+pub struct TrainArgs {
     /// Plant: tf21_sys, tf71, tf051 (the identified models, output scaled to MPa) or line (the nonlinear line).
     #[arg(long)]
     pub plant: String,
@@ -71,7 +71,7 @@ fn evaluator(c: &TrainConfig) -> anyhow::Result<ThesisEvaluator<Box<dyn Plant>>>
 }
 
 /// Runs `cefas train`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     study_plant(&args.plant)?;
     let out_given = args.out.clone();
     let (config, trainer_start) = if args.resume {

@@ -155,23 +155,23 @@ enum BRow {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Condensed {
     /// `Θᵀ` (`nu Nc x ny Np`).
-    pub theta_t: Dense,
+    pub theta_t: DenseQp,
     /// `Fx` (`ny Np x nx`).
-    pub fx: Dense,
+    pub fx: DenseQp,
     /// `Fd` (`ny Np x nd`).
-    pub fd: Dense,
+    pub fd: DenseQp,
 }
 
 /// A row-major dense matrix for the allocation-free per-sample products.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Dense {
+pub(crate) struct DenseQp {
     pub r: usize,
     pub c: usize,
     pub v: Vec<f64>,
 }
 
-impl Dense {
-    pub fn from_mat(m: &Mat) -> Dense {
+impl DenseQp {
+    pub fn from_mat(m: &Mat) -> DenseQp {
         let (r, c) = (m.nrows(), m.ncols());
         let mut v = Vec::with_capacity(r * c);
         for i in 0..r {
@@ -179,7 +179,7 @@ impl Dense {
                 v.push(m[(i, j)]);
             }
         }
-        Dense { r, c, v }
+        DenseQp { r, c, v }
     }
     /// `out = self * x` (or `out += ...` with `add`).
     #[inline]
@@ -207,8 +207,8 @@ impl Dense {
 /// The linear steady-state target map `[x_s; u_s] = T_r r + T_d d̂` (see [`MpcDesign::target`]).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct TargetMap {
-    pub tr: Dense,
-    pub td: Dense,
+    pub tr: DenseQp,
+    pub td: DenseQp,
 }
 
 /// Everything computed once for a linear MPC: see the [module documentation](crate::mpc::design).
@@ -228,14 +228,14 @@ pub struct MpcDesign {
     cd: Mat,
     kalman: KalmanDesign,
     // dense copies for the runtime
-    pub(crate) a_d: Dense,
-    pub(crate) bd_d: Dense,
-    pub(crate) cd_d: Dense,
-    pub(crate) ctq: Dense,
-    pub(crate) aa_d: Dense,
-    pub(crate) ba_d: Dense,
-    pub(crate) ca_d: Dense,
-    pub(crate) m_d: Dense,
+    pub(crate) a_d: DenseQp,
+    pub(crate) bd_d: DenseQp,
+    pub(crate) cd_d: DenseQp,
+    pub(crate) ctq: DenseQp,
+    pub(crate) aa_d: DenseQp,
+    pub(crate) ba_d: DenseQp,
+    pub(crate) ca_d: DenseQp,
+    pub(crate) m_d: DenseQp,
     pub(crate) target: TargetMap,
     target_exact: bool,
     pub(crate) qp: MpcQp,
@@ -391,14 +391,14 @@ impl MpcDesign {
             }
         };
         Ok(MpcDesign {
-            a_d: Dense::from_mat(&a),
-            bd_d: Dense::from_mat(&bd),
-            cd_d: Dense::from_mat(&cd),
-            ctq: Dense::from_mat(&ctq),
-            aa_d: Dense::from_mat(&aa),
-            ba_d: Dense::from_mat(&ba),
-            ca_d: Dense::from_mat(&ca),
-            m_d: Dense::from_mat(&m),
+            a_d: DenseQp::from_mat(&a),
+            bd_d: DenseQp::from_mat(&bd),
+            cd_d: DenseQp::from_mat(&cd),
+            ctq: DenseQp::from_mat(&ctq),
+            aa_d: DenseQp::from_mat(&aa),
+            ba_d: DenseQp::from_mat(&ba),
+            ca_d: DenseQp::from_mat(&ca),
+            m_d: DenseQp::from_mat(&m),
             params: params.clone(),
             ex,
             model: sys,
@@ -680,8 +680,8 @@ fn target_map(a: &Mat, b: &Mat, c: &Mat, bd: &Mat, cd: &Mat, qy: &[f64]) -> Resu
     let tr = linalg::sub(&sol, 0, nz, nd, nd + ny);
     Ok((
         TargetMap {
-            tr: Dense::from_mat(&tr),
-            td: Dense::from_mat(&td),
+            tr: DenseQp::from_mat(&tr),
+            td: DenseQp::from_mat(&td),
         },
         exact,
     ))
@@ -1022,9 +1022,9 @@ fn build_condensed(
         },
         brows,
         Condensed {
-            theta_t: Dense::from_mat(&linalg::transpose(&theta)),
-            fx: Dense::from_mat(&fx),
-            fd: Dense::from_mat(&fd),
+            theta_t: DenseQp::from_mat(&linalg::transpose(&theta)),
+            fx: DenseQp::from_mat(&fx),
+            fd: DenseQp::from_mat(&fd),
         },
     )
 }

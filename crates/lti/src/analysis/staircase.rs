@@ -99,14 +99,14 @@ fn householder(x: &[f64], r0: usize) -> Option<(Reflector, f64)> {
 }
 
 /// A dense row-major matrix for the in-place reductions.
-struct Dense {
+struct StaircaseDense {
     r: usize,
     c: usize,
     a: Vec<f64>,
 }
 
-impl Dense {
-    fn from(m: &Mat) -> Dense {
+impl StaircaseDense {
+    fn from(m: &Mat) -> StaircaseDense {
         let (r, c) = (m.nrows(), m.ncols());
         let mut a = Vec::with_capacity(r * c);
         for i in 0..r {
@@ -114,10 +114,10 @@ impl Dense {
                 a.push(m[(i, j)]);
             }
         }
-        Dense { r, c, a }
+        StaircaseDense { r, c, a }
     }
-    fn transposed(m: &Mat) -> Dense {
-        Dense::from(&linalg::transpose(m))
+    fn transposed(m: &Mat) -> StaircaseDense {
+        StaircaseDense::from(&linalg::transpose(m))
     }
     fn at(&self, i: usize, j: usize) -> f64 {
         self.a[i * self.c + j]
@@ -158,12 +158,12 @@ impl Dense {
     }
 }
 
-fn fro(d: &Dense) -> f64 {
+fn fro(d: &StaircaseDense) -> f64 {
     d.a.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
 /// The staircase of a pair `(A, B)` given row-major; see the module documentation.
-fn staircase(mut a: Dense, mut b: Dense, rtol: Option<f64>) -> Result<StaircaseForm> {
+fn staircase(mut a: StaircaseDense, mut b: StaircaseDense, rtol: Option<f64>) -> Result<StaircaseForm> {
     let n = a.r;
     let m = b.c;
     let norm = (fro(&a).powi(2) + fro(&b).powi(2)).sqrt();
@@ -254,7 +254,7 @@ fn staircase(mut a: Dense, mut b: Dense, rtol: Option<f64>) -> Result<StaircaseF
 pub fn ctrb_staircase(sys: &Ss, rtol: Option<f64>) -> Result<StaircaseForm> {
     let t = balance::balance_abc(sys.a(), sys.b(), sys.c());
     let s = balance::apply_scaling(sys, &t)?;
-    staircase(Dense::from(s.a()), Dense::from(s.b()), rtol)
+    staircase(StaircaseDense::from(s.a()), StaircaseDense::from(s.b()), rtol)
 }
 
 /// Observability staircase of a model: the controllability staircase of the dual pair `(A^T, C^T)`; `rtol`
@@ -262,7 +262,11 @@ pub fn ctrb_staircase(sys: &Ss, rtol: Option<f64>) -> Result<StaircaseForm> {
 pub fn obsv_staircase(sys: &Ss, rtol: Option<f64>) -> Result<StaircaseForm> {
     let t = balance::balance_abc(sys.a(), sys.b(), sys.c());
     let s = balance::apply_scaling(sys, &t)?;
-    staircase(Dense::transposed(s.a()), Dense::transposed(s.c()), rtol)
+    staircase(
+        StaircaseDense::transposed(s.a()),
+        StaircaseDense::transposed(s.c()),
+        rtol,
+    )
 }
 
 /// A state-space model in orthogonal upper Hessenberg coordinates, for `O(n^2)` evaluations of its transfer
@@ -286,9 +290,9 @@ impl HessenbergSs {
     /// Reduces `A` to upper Hessenberg form by `n - 2` Householder reflections applied to `A`, `B` and `C`.
     pub fn new(sys: &Ss) -> HessenbergSs {
         let n = sys.n_states();
-        let mut a = Dense::from(sys.a());
-        let mut b = Dense::from(sys.b());
-        let mut c = Dense::from(sys.c());
+        let mut a = StaircaseDense::from(sys.a());
+        let mut b = StaircaseDense::from(sys.b());
+        let mut c = StaircaseDense::from(sys.c());
         for k in 0..n.saturating_sub(2) {
             let x: Vec<f64> = (k + 1..n).map(|i| a.at(i, k)).collect();
             if x[1..].iter().all(|v| *v == 0.0) {
@@ -311,13 +315,13 @@ impl HessenbergSs {
             h: a.a,
             b: b.a,
             c: c.a,
-            d: Dense::from(sys.d()).a,
+            d: StaircaseDense::from(sys.d()).a,
         }
     }
 
     /// The Hessenberg matrix `H = Q^T A Q`.
     pub fn h(&self) -> Mat {
-        Dense {
+        StaircaseDense {
             r: self.n,
             c: self.n,
             a: self.h.clone(),

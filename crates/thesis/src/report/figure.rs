@@ -239,6 +239,29 @@ impl Panel {
         self.markers.push(m);
         self
     }
+
+    /// A second panel for a feature too small to see at the full scale: the same series on `x0..x1`, the y range
+    /// fitted to the finite data there (5 % padding), titled `title`. Two-point series (reference lines) are kept
+    /// but do not widen the range.
+    pub fn zoomed(&self, title: impl Into<String>, x0: f64, x1: f64) -> Panel {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in self.series.iter().filter(|s| s.x.len() > 2) {
+            for (x, y) in s.x.iter().zip(&s.y) {
+                if *x >= x0 && *x <= x1 && y.is_finite() {
+                    lo = lo.min(*y);
+                    hi = hi.max(*y);
+                }
+            }
+        }
+        let mut p = self.clone();
+        p.title = title.into();
+        p.x_range = Some((x0, x1));
+        if lo.is_finite() && hi.is_finite() {
+            let pad = 0.05 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
+            p.y_range = Some((lo - pad, hi + pad));
+        }
+        p
+    }
 }
 
 /// A figure: panels stacked vertically.

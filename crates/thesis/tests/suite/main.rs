@@ -4,6 +4,7 @@
 
 mod document;
 mod dynamic_experiments;
+mod figure;
 mod long_training;
 mod model_figures;
 mod table_5_2;

@@ -322,13 +322,20 @@ pub fn sec_rl(ctx: &Ctx) -> Result<Outcome> {
     }
     p1.legend = plot::Legend::LowerRight;
     p2.legend = plot::Legend::UpperRight;
+    // the tracking errors are small against the references' spread: the first fifth of the run, enlarged
+    let p3 = p1.zoomed(
+        "Final policy: pressure, first fifth of the run",
+        0.0,
+        0.2 * c.env.final_time,
+    );
     s.figures.push(ctx.figure(
         "fig5_6_rl_final",
         &Figure::stacked(
             "The trained agent with the complete reward function (fig. 5.6)",
-            vec![p1, p2],
+            vec![p1, p3, p2],
         ),
-        "Fig. 5.6: the final policy at three references (dashed), pressure (top) and voltage (bottom).",
+        "Fig. 5.6: the final policy at three references (dashed), pressure (top; middle: its first fifth enlarged, \
+         where the rise and overshoot show) and voltage (bottom).",
     )?);
     // tables
     let mut tl = Table::new(

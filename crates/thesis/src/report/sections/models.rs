@@ -310,12 +310,19 @@ pub fn sec_lqg(ctx: &Ctx) -> Result<Outcome> {
         );
         p.series = series;
         p.legend = plot::Legend::LowerRight;
+        // the steady-state error is a few per cent of the step: a second panel on the second half of the run
+        let zoom = p.zoomed(
+            format!("The same, second half: the steady-state error (fig. {fig_no})"),
+            0.5 * t_end,
+            t_end,
+        );
         let cap = format!(
-            "Fig. {fig_no}: LQG on {label}; the thesis' design leaves a steady-state error, the tracking LQG does not."
+            "Fig. {fig_no}: LQG on {label}; the thesis' design leaves a steady-state error, the tracking LQG does not \
+             (bottom: the second half of the run at a scale where the error shows)."
         );
         s.figures.push(ctx.figure(
             &format!("fig{}_lqg_{name}", fig_no.replace('.', "_")),
-            &Figure::single(p),
+            &Figure::stacked("", vec![p, zoom]),
             &cap,
         )?);
     }
