@@ -22,7 +22,8 @@ fn model_actuator_with_the_thesis_as_run_preset_gives_eq_5_1() {
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let tf = &doc["transfer_functions"]["position"];
     let (num, den) = (nums(&tf["num"]), nums(&tf["den"]));
-    let f: serde_json::Value = serde_json::from_str(include_str!("../../plant/tests/data/thesis_as_run.json")).unwrap();
+    let f: serde_json::Value =
+        serde_json::from_str(include_str!("../../../plant/tests/data/thesis_as_run.json")).unwrap();
     let (want_num, want_den) = (nums(&f["eq51_num"]), nums(&f["eq51_den"]));
     let lead = den[0];
     assert_eq!(den.len(), 8);
