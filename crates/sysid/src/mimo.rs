@@ -35,7 +35,7 @@ use crate::compare::Comparison;
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
 use crate::fit::{metrics, FitMetrics};
-use crate::lsq::{lm_step, lstsq, marquardt_scaling};
+use crate::lsq::lstsq;
 use crate::tfest::{delay_signal, reflect_unstable, tfest, Delay, Discretized, InitialCondition, TfestOptions};
 
 /// Denominator structure of each output's multi-input model.
@@ -287,6 +287,24 @@ struct Miso {
     stable: bool,
 }
 
+impl crate::lsq::SimulationErrorProblem for Miso {
+    fn n_samples(&self) -> usize {
+        Miso::n_samples(self)
+    }
+    fn measured(&self) -> Vec<f64> {
+        self.y_all()
+    }
+    fn constrain(&self, theta: &mut [f64]) {
+        Miso::constrain(self, theta)
+    }
+    fn simulate(&self, theta: &[f64], out: &mut [f64]) -> Option<()> {
+        Miso::simulate(self, theta, out)
+    }
+    fn cost(&self, theta: &[f64], out: &mut [f64]) -> f64 {
+        Miso::cost(self, theta, out)
+    }
+}
+
 impl Miso {
     fn n_samples(&self) -> usize {
         self.exps.iter().map(|e| e.0.len()).sum()
@@ -328,73 +346,16 @@ impl Miso {
         self.y_all().iter().zip(buf.iter()).map(|(a, b)| (a - b).powi(2)).sum()
     }
 
-    fn jacobian(&self, theta: &[f64], yhat: &[f64]) -> Option<Mat> {
-        let n_s = self.n_samples();
-        let p = theta.len();
-        let mut j = Mat::zeros(n_s, p);
-        let mut buf = vec![0.0; n_s];
-        let mut th = theta.to_vec();
-        for i in 0..p {
-            let h = 1e-7 * theta[i].abs().max(1e-3);
-            th[i] = theta[i] + h;
-            self.simulate(&th, &mut buf)?;
-            th[i] = theta[i];
-            for k in 0..n_s {
-                j[(k, i)] = (buf[k] - yhat[k]) / h;
-            }
-        }
-        Some(j)
-    }
-
-    /// Levenberg-Marquardt on the simulation error (the scheme of [`crate::tfest`]).
+    /// Levenberg-Marquardt on the simulation error ([`crate::lsq::levenberg_marquardt`], as [`crate::tfest`]).
     fn refine(&self, theta0: &[f64], opts: &TfestOptions) -> (Vec<f64>, f64, usize, bool) {
-        let n_s = self.n_samples();
-        let y = self.y_all();
-        let mut theta = theta0.to_vec();
-        self.constrain(&mut theta);
-        let mut yhat = vec![0.0; n_s];
-        let mut cost = self.cost(&theta, &mut yhat);
-        if !cost.is_finite() {
-            return (theta, cost, 0, false);
-        }
-        let (mut lambda, mut it, mut converged) = (1e-3_f64, 0, false);
-        let mut buf = vec![0.0; n_s];
-        'outer: while it < opts.max_iterations {
-            it += 1;
-            let Some(jac) = self.jacobian(&theta, &yhat) else { break };
-            let d = marquardt_scaling(&jac);
-            let r: Vec<f64> = (0..n_s).map(|k| y[k] - yhat[k]).collect();
-            loop {
-                let Ok(step) = lm_step("MIMO tfest Levenberg-Marquardt step", &jac, &r, &d, lambda) else {
-                    lambda *= 10.0;
-                    if lambda > 1e12 {
-                        break 'outer;
-                    }
-                    continue;
-                };
-                let mut cand: Vec<f64> = theta.iter().zip(&step).map(|(a, b)| a + b).collect();
-                self.constrain(&mut cand);
-                let c = self.cost(&cand, &mut buf);
-                if c < cost {
-                    let rel = (cost - c) / cost.max(1e-300);
-                    theta = cand;
-                    cost = c;
-                    std::mem::swap(&mut yhat, &mut buf);
-                    lambda = (lambda * 0.3).max(1e-12);
-                    if rel < opts.tolerance || cost < 1e-28 * n_s as f64 {
-                        converged = true;
-                        break 'outer;
-                    }
-                    break;
-                }
-                lambda *= 10.0;
-                if lambda > 1e12 {
-                    converged = true;
-                    break 'outer;
-                }
-            }
-        }
-        (theta, cost, it, converged)
+        let o = crate::lsq::levenberg_marquardt(
+            self,
+            "MIMO tfest Levenberg-Marquardt step",
+            theta0,
+            opts.max_iterations,
+            opts.tolerance,
+        );
+        (o.theta, o.cost, o.iterations, o.converged)
     }
 
     /// Numerators by linear least squares for fixed denominators (and initial states with `Estimate`).

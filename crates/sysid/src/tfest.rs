@@ -31,7 +31,6 @@ use serde::Serialize;
 use crate::data::IdData;
 use crate::error::{Result, SysidError};
 use crate::fit::{metrics, FitMetrics};
-use crate::lsq::{lm_step, marquardt_scaling};
 
 /// Initial state of the simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -284,13 +283,27 @@ fn is_stable(den: &[f64]) -> bool {
     poly::roots(den).map(|r| r.iter().all(|z| z.re < 0.0)).unwrap_or(false)
 }
 
+impl crate::lsq::SimulationErrorProblem for TfestProblem {
+    fn n_samples(&self) -> usize {
+        TfestProblem::n_samples(self)
+    }
+    fn measured(&self) -> Vec<f64> {
+        self.y_all()
+    }
+    fn constrain(&self, theta: &mut [f64]) {
+        TfestProblem::constrain(self, theta)
+    }
+    fn simulate(&self, theta: &[f64], out: &mut [f64]) -> Option<()> {
+        TfestProblem::simulate(self, theta, out)
+    }
+    fn cost(&self, theta: &[f64], out: &mut [f64]) -> f64 {
+        TfestProblem::cost(self, theta, out)
+    }
+}
+
 impl TfestProblem {
     fn n_samples(&self) -> usize {
         self.exps.iter().map(|e| e.y.len()).sum()
-    }
-
-    fn n_params(&self) -> usize {
-        self.n + self.m + 1
     }
 
     /// Applies the stability constraint to θ.
@@ -340,81 +353,22 @@ impl TfestProblem {
         self.exps.iter().flat_map(|e| e.y.iter().copied()).collect()
     }
 
-    /// Forward-difference Jacobian of the simulated output.
+    /// Forward-difference Jacobian of the simulated output ([`crate::lsq::forward_difference_jacobian`]).
     fn jacobian(&self, theta: &[f64], yhat: &[f64]) -> Option<Mat> {
-        let n_s = self.n_samples();
-        let p = self.n_params();
-        let mut j = Mat::zeros(n_s, p);
-        let mut buf = vec![0.0; n_s];
-        let mut th = theta.to_vec();
-        for i in 0..p {
-            let h = 1e-7 * theta[i].abs().max(1e-3);
-            th[i] = theta[i] + h;
-            self.simulate(&th, &mut buf)?;
-            th[i] = theta[i];
-            for k in 0..n_s {
-                j[(k, i)] = (buf[k] - yhat[k]) / h;
-            }
-        }
-        Some(j)
+        crate::lsq::forward_difference_jacobian(self, theta, yhat)
     }
 
-    /// Levenberg-Marquardt on the simulation error. Returns (θ, cost, iterations, converged).
+    /// Levenberg-Marquardt on the simulation error ([`crate::lsq::levenberg_marquardt`]). Returns (θ, cost,
+    /// iterations, converged).
     fn refine(&self, theta0: &[f64], opts: &TfestOptions) -> (Vec<f64>, f64, usize, bool) {
-        let n_s = self.n_samples();
-        let y = self.y_all();
-        let mut theta = theta0.to_vec();
-        self.constrain(&mut theta);
-        let mut yhat = vec![0.0; n_s];
-        let mut cost = self.cost(&theta, &mut yhat);
-        if !cost.is_finite() {
-            return (theta, cost, 0, false);
-        }
-        let mut lambda: f64 = 1e-3;
-        let mut buf = vec![0.0; n_s];
-        let mut it = 0;
-        let mut converged = false;
-        'outer: while it < opts.max_iterations {
-            it += 1;
-            let Some(jac) = self.jacobian(&theta, &yhat) else { break };
-            let d = marquardt_scaling(&jac);
-            let r: Vec<f64> = (0..n_s).map(|k| y[k] - yhat[k]).collect();
-            loop {
-                let step = match lm_step("Levenberg-Marquardt step", &jac, &r, &d, lambda) {
-                    Ok(s) => s,
-                    Err(_) => {
-                        lambda *= 10.0;
-                        if lambda > 1e12 {
-                            break 'outer;
-                        }
-                        continue;
-                    }
-                };
-                let mut cand: Vec<f64> = theta.iter().zip(&step).map(|(a, b)| a + b).collect();
-                self.constrain(&mut cand);
-                let c = self.cost(&cand, &mut buf);
-                if c < cost {
-                    let rel = (cost - c) / cost.max(1e-300);
-                    let step_rel = step.iter().map(|s| s * s).sum::<f64>().sqrt()
-                        / theta.iter().map(|s| s * s).sum::<f64>().sqrt().max(1e-12);
-                    theta = cand;
-                    cost = c;
-                    std::mem::swap(&mut yhat, &mut buf);
-                    lambda = (lambda * 0.3).max(1e-12);
-                    if rel < opts.tolerance || step_rel < 1e-10 {
-                        converged = true;
-                        break 'outer;
-                    }
-                    break;
-                }
-                lambda *= 10.0;
-                if lambda > 1e12 {
-                    converged = true; // no descent direction left: a (local) minimum
-                    break 'outer;
-                }
-            }
-        }
-        (theta, cost, it, converged)
+        let o = crate::lsq::levenberg_marquardt(
+            self,
+            "Levenberg-Marquardt step",
+            theta0,
+            opts.max_iterations,
+            opts.tolerance,
+        );
+        (o.theta, o.cost, o.iterations, o.converged)
     }
 
     /// State-variable-filter derivatives `s^i/A(s) x`, `i = 0..=n`, zoh, `A` monic of degree `n`.
