@@ -75,6 +75,24 @@ macro_rules! outln {
     ($($arg:tt)*) => { $crate::common::out_str(&format!("{}\n", format_args!($($arg)*))) };
 }
 
+/// The stop request of long runs: the first Ctrl-C (SIGINT) sets it, so the run stops where it is and keeps what
+/// it did (`cefas train` writes its checkpoint); a second one ends the program at once (exit code 130).
+pub fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::{atomic::AtomicBool, atomic::Ordering::SeqCst, Arc, OnceLock};
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    let init = || {
+        let flag = Arc::new(AtomicBool::new(false));
+        let set = flag.clone();
+        // Without a handler (one already installed by the host) Ctrl-C keeps its default: the process ends.
+        let _ = ctrlc::set_handler(move || match set.swap(true, SeqCst) {
+            true => std::process::exit(130),
+            false => eprintln!("\ninterrupted: stopping after the current step (Ctrl-C again to quit now)"),
+        });
+        flag
+    };
+    FLAG.get_or_init(init).clone()
+}
+
 /// Prints JSON, pretty.
 pub fn print_json(v: &Value) {
     with_stdout(|w| {

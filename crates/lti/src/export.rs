@@ -17,6 +17,9 @@ use crate::response::stepinfo::StepInfo;
 use crate::response::time::{ChannelResponse, Divergence};
 use crate::C64;
 
+mod named;
+pub use named::to_json_value;
+
 /// A float as JSON: a number when finite, else `"inf"`, `"-inf"` or `"nan"`.
 pub fn json_f64(x: f64) -> Value {
     if x.is_finite() {

@@ -183,6 +183,9 @@ pub enum StopReason {
     MaxEpisodes,
     /// The episode budget of this call ran out (the run can be resumed).
     Budget,
+    /// The stop request of [`Trainer::train_until`] was set (Ctrl-C): the episode in progress was finished, then the checkpoint, log and
+    /// policy written as at the end of a run, so `--resume` continues from there.
+    Interrupted,
 }
 
 /// How one call of [`Trainer::train`] runs.
@@ -388,6 +391,13 @@ impl<E: Env> Trainer<E> {
 
     /// Trains until a stop criterion (or the call's episode budget), writing logs and checkpoints.
     pub fn train(&mut self, opts: &RunOptions) -> Result<StopReason> {
+        self.train_until(opts, &std::sync::atomic::AtomicBool::new(false))
+    }
+
+    /// [`Trainer::train`] with a stop request (the command line's Ctrl-C handler sets it): checked after every
+    /// episode; once set, the run ends with [`StopReason::Interrupted`] and writes what it did (checkpoint, log,
+    /// policy) as a finished run does, without the final evaluation, so `--resume` continues from there.
+    pub fn train_until(&mut self, opts: &RunOptions, stop: &std::sync::atomic::AtomicBool) -> Result<StopReason> {
         if let Some(dir) = &opts.out_dir {
             std::fs::create_dir_all(dir).map_err(|e| RlError::io(dir, e))?;
             write_log(&dir.join("log.csv"), &self.log)?;
@@ -413,6 +423,9 @@ impl<E: Env> Trainer<E> {
             }
             if opts.episode_budget.is_some_and(|b| done_here >= b) {
                 break StopReason::Budget;
+            }
+            if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                break StopReason::Interrupted;
             }
             let rec = self.run_episode()?;
             done_here += 1;
@@ -440,7 +453,10 @@ impl<E: Env> Trainer<E> {
         bar.finish_and_clear();
         // A spent budget stands for a killed run: what survives is the last periodic checkpoint.
         if reason != StopReason::Budget {
-            if self.evaluating() && self.evaluations.last().is_none_or(|e| e.episode != self.log.len()) {
+            if reason != StopReason::Interrupted
+                && self.evaluating()
+                && self.evaluations.last().is_none_or(|e| e.episode != self.log.len())
+            {
                 self.evaluate_and_write(opts.out_dir.as_deref())?;
             }
             if let Some(dir) = &opts.out_dir {

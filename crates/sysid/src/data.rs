@@ -618,14 +618,34 @@ pub fn parse_csv_table(text: &str) -> Result<DataTable> {
     table_from_rows(rows)
 }
 
+/// The most cells of a worksheet read as data (rows x columns of its used range, empty cells included): 2e7,
+/// e.g. 4 million samples of 5 channels. calamine itself refuses ranges above 1e8 cells.
+pub const MAX_SHEET_CELLS: usize = 20_000_000;
+
 /// Reads the first worksheet (or `sheet`) of an XLSX/XLS/ODS workbook with calamine.
 pub fn read_xlsx_table(path: &Path, sheet: Option<&str>) -> Result<DataTable> {
-    use calamine::{open_workbook_auto, Data, Reader};
-    let io = |reason: String| SysidError::Io {
+    let bytes = std::fs::read(path).map_err(|e| SysidError::Io {
         path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    parse_xlsx_table(&bytes, sheet).map_err(|e| match e {
+        SysidError::Io { reason, .. } => SysidError::Io {
+            path: path.display().to_string(),
+            reason,
+        },
+        other => other,
+    })
+}
+
+/// Parses the bytes of an XLSX/XLS/ODS workbook (the format is recognized from its content) into a
+/// [`DataTable`]: the first worksheet, or `sheet`.
+pub fn parse_xlsx_table(bytes: &[u8], sheet: Option<&str>) -> Result<DataTable> {
+    use calamine::{open_workbook_auto_from_rs, Data, Reader};
+    let io = |reason: String| SysidError::Io {
+        path: "workbook".into(),
         reason,
     };
-    let mut wb = open_workbook_auto(path).map_err(|e| io(e.to_string()))?;
+    let mut wb = open_workbook_auto_from_rs(std::io::Cursor::new(bytes)).map_err(|e| io(e.to_string()))?;
     let name = match sheet {
         Some(s) => s.to_string(),
         None => wb
@@ -635,6 +655,12 @@ pub fn read_xlsx_table(path: &Path, sheet: Option<&str>) -> Result<DataTable> {
             .ok_or_else(|| io("workbook has no sheet".into()))?,
     };
     let range = wb.worksheet_range(&name).map_err(|e| io(e.to_string()))?;
+    let (r, c) = range.get_size();
+    if r.saturating_mul(c) > MAX_SHEET_CELLS {
+        return Err(io(format!(
+            "worksheet {name} spans {r} rows x {c} columns: at most {MAX_SHEET_CELLS} cells"
+        )));
+    }
     let rows: Vec<Vec<String>> = range
         .rows()
         .map(|r| {

@@ -158,6 +158,65 @@ pub fn parse_poles(s: &str) -> Result<std::ops::RangeInclusive<usize>> {
     }
 }
 
+/// A SISO estimate with its validation (`cefas identify` with one input and one output).
+pub struct SisoReport {
+    /// The estimate on the estimation data.
+    pub estimate: crate::TfEstimate,
+    /// Its comparison with the validation data (when a range was given).
+    pub validation: Option<crate::compare::Comparison>,
+    /// Sample time (s).
+    pub ts: f64,
+}
+
+/// Runs `tfest` with the spec's orders on prepared SISO data and compares the model with the validation data.
+pub fn run_siso(p: &Prepared, spec: &IdentifySpec) -> Result<SisoReport> {
+    let np = spec
+        .np
+        .ok_or_else(|| SysidError::param("np", "none", "give --np P (number of poles)"))?;
+    let e = crate::tfest::tfest(&p.est, np, spec.nz.unwrap_or(0), &p.opts)?;
+    let n_par = e.params.len();
+    let validation = p
+        .val
+        .as_ref()
+        .map(|v| crate::compare::compare_tf(&e.model, e.delay, v, p.opts.initial_condition, n_par))
+        .transpose()?;
+    Ok(SisoReport {
+        estimate: e,
+        validation,
+        ts: p.all.ts(),
+    })
+}
+
+impl SisoReport {
+    /// The JSON document: model file form, delay, fits, criteria, parameters with standard errors, iterations
+    /// and the cost per delay tried (non-finite figures named, `cefas_lti::export::json_f64`).
+    pub fn json(&self) -> serde_json::Value {
+        use cefas_lti::export::{json_f64 as jf, json_vec};
+        let e = &self.estimate;
+        serde_json::json!({
+            "model": model_to_value(&Model::Tf(e.model.clone())),
+            "delay": e.delay,
+            "delay_s": jf(e.delay as f64 * self.ts),
+            "fit_estimation": jf(e.metrics.fit),
+            "fit_validation": self.validation.as_ref().map(|v| jf(v.metrics.fit)),
+            "mse": jf(e.metrics.mse),
+            "fpe": jf(e.metrics.fpe),
+            "aic": jf(e.metrics.aic),
+            "bic": jf(e.metrics.bic),
+            "params": json_vec(&e.params),
+            "std_errors": json_vec(&e.std_errors),
+            "noise_variance": jf(e.noise_variance),
+            "iterations": e.iterations,
+            "delay_costs": e.delay_costs.iter().map(|(d, c)| serde_json::json!([d, jf(*c)])).collect::<Vec<_>>(),
+        })
+    }
+
+    /// Plain text ([`siso_text`]).
+    pub fn text(&self) -> String {
+        siso_text(&self.estimate, self.validation.as_ref(), self.ts)
+    }
+}
+
 /// Plain-text lines of a SISO estimate (model, delay, fits, criteria, parameters with standard errors).
 pub fn siso_text(e: &crate::TfEstimate, val: Option<&crate::compare::Comparison>, ts: f64) -> String {
     let vt = val.map_or("(no --validation range)".into(), |v| format!("{:.2} %", v.metrics.fit));

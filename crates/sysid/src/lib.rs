@@ -11,6 +11,8 @@ pub mod compare;
 pub mod data;
 pub mod error;
 pub mod fit;
+#[cfg(test)]
+mod fuzz;
 pub mod input;
 pub mod job;
 pub mod lsq;

@@ -74,11 +74,28 @@ impl SweepRow {
 /// Estimates every `(p, z)` model on `est`, validates on `val` and on each of `cross`, ranks by validation fit
 /// (best first). Orders whose estimation fails are skipped; an empty result is an error.
 pub fn sweep(est: &IdData, val: &IdData, cross: &[&IdData], opts: &SweepOptions) -> Result<Vec<SweepRow>> {
+    Ok(sweep_until(est, val, cross, opts, &std::sync::atomic::AtomicBool::new(false))?.0)
+}
+
+/// [`sweep`] that stops early when `stop` is set (the command line's Ctrl-C): checked before each fit; returns
+/// the ranked rows of the fits done and whether it stopped early.
+pub fn sweep_until(
+    est: &IdData,
+    val: &IdData,
+    cross: &[&IdData],
+    opts: &SweepOptions,
+    stop: &std::sync::atomic::AtomicBool,
+) -> Result<(Vec<SweepRow>, bool)> {
     let mut rows = vec![];
     let mut last_err = None;
-    for p in opts.poles.clone() {
+    let mut stopped = false;
+    'orders: for p in opts.poles.clone() {
         let zmax = opts.max_zeros.map_or(p - 1, |z| z.min(p - 1));
         for z in 0..=zmax {
+            if stop.load(std::sync::atomic::Ordering::SeqCst) {
+                stopped = true;
+                break 'orders;
+            }
             let e = match tfest(est, p, z, &opts.tfest) {
                 Ok(e) => e,
                 Err(err) => {
@@ -110,9 +127,9 @@ pub fn sweep(est: &IdData, val: &IdData, cross: &[&IdData], opts: &SweepOptions)
             });
         }
     }
-    if rows.is_empty() {
+    if rows.is_empty() && !stopped {
         return Err(last_err.unwrap_or_else(|| SysidError::param("poles", "empty", "no order to try")));
     }
     rows.sort_by(|a, b| b.fit_validation.total_cmp(&a.fit_validation));
-    Ok(rows)
+    Ok((rows, stopped))
 }

@@ -98,7 +98,7 @@ pub fn structure_json(s: &cefas_plant::structure::Structure, sys: &cefas_lti::Ss
             "tol": jf(r.tol),
         })
     });
-    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
+    let mut v = cefas_lti::export::to_json_value(s).unwrap_or(Value::Null);
     v["pbh_lti"] = lti.unwrap_or(Value::Null);
     v
 }

@@ -7,15 +7,12 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use cefas_lti::{model_file::model_to_value, Model};
-use cefas_sysid::compare::compare_tf;
-use cefas_sysid::job::{parse_poles, prepare, run_mimo, siso_text, IdentifySpec, Prepared};
-use cefas_sysid::sweep::{sweep, SweepOptions};
-use cefas_sysid::tfest::tfest;
+use cefas_lti::export::to_json_value;
+use cefas_sysid::job::{parse_poles, prepare, run_mimo, run_siso, IdentifySpec, Prepared};
+use cefas_sysid::sweep::{sweep_until, SweepOptions};
 use cefas_sysid::SysidError;
-use serde_json::json;
 
-use crate::common::{input_error, jf, print_json, read_config, CommonArgs};
+use crate::common::{input_error, out_str, print_json, read_config, CommonArgs};
 
 /// Arguments of `cefas identify`.
 #[derive(Debug, clap::Args)]
@@ -174,41 +171,22 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     let (spec, p) = load(&args.data, flags, &args.common)?;
     if spec.is_mimo() {
         let r = run_mimo(&p, &spec).map_err(user)?;
-        if args.common.json {
-            print_json(&serde_json::to_value(&r)?);
-        } else {
-            print!("{}", r.text());
-        }
-        return Ok(());
+        return emit(&args.common, || to_json_value(&r), || r.text());
     }
-    let np = spec.np.ok_or_else(|| input_error("give --np P (number of poles)"))?;
-    let e = tfest(&p.est, np, spec.nz.unwrap_or(0), &p.opts).map_err(user)?;
-    let n_par = e.params.len();
-    let val = p
-        .val
-        .as_ref()
-        .map(|v| compare_tf(&e.model, e.delay, v, p.opts.initial_condition, n_par))
-        .transpose()?;
-    let ts = p.all.ts();
-    if args.common.json {
-        print_json(&json!({
-            "model": model_to_value(&Model::Tf(e.model.clone())),
-            "delay": e.delay,
-            "delay_s": jf(e.delay as f64 * ts),
-            "fit_estimation": jf(e.metrics.fit),
-            "fit_validation": val.as_ref().map(|v| jf(v.metrics.fit)),
-            "mse": jf(e.metrics.mse),
-            "fpe": jf(e.metrics.fpe),
-            "aic": jf(e.metrics.aic),
-            "bic": jf(e.metrics.bic),
-            "params": e.params.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
-            "std_errors": e.std_errors.iter().map(|v| jf(*v)).collect::<Vec<_>>(),
-            "noise_variance": jf(e.noise_variance),
-            "iterations": e.iterations,
-            "delay_costs": e.delay_costs.iter().map(|(d, c)| json!([d, jf(*c)])).collect::<Vec<_>>(),
-        }));
+    let r = run_siso(&p, &spec).map_err(user)?;
+    emit(&args.common, || Ok(r.json()), || r.text())
+}
+
+/// Prints the JSON document with `--json`, the text otherwise (closed pipe quiet).
+fn emit(
+    c: &CommonArgs,
+    json: impl FnOnce() -> serde_json::Result<serde_json::Value>,
+    text: impl FnOnce() -> String,
+) -> Result<()> {
+    if c.json {
+        print_json(&json()?);
     } else {
-        print!("{}", siso_text(&e, val.as_ref(), ts));
+        out_str(&text());
     }
     Ok(())
 }
@@ -226,14 +204,11 @@ fn run_sweep(s: SweepArgs) -> Result<()> {
         tfest: p.opts.clone(),
         prefix: s.prefix.clone(),
     };
-    let rows = sweep(&p.est, &val, &[], &opts)?;
-    if s.common.json {
-        print_json(&serde_json::to_value(&rows)?);
-    } else {
-        print!(
-            "{}",
-            cefas_thesis::report::document::Table::from_sweep(&rows, &[]).to_markdown()
-        );
+    let (rows, stopped) = sweep_until(&p.est, &val, &[], &opts, &crate::common::interrupt_flag())?;
+    let table = || cefas_thesis::report::document::Table::from_sweep(&rows, &[]).to_markdown();
+    emit(&s.common, || to_json_value(&rows), table)?;
+    match stopped {
+        true => anyhow::bail!("interrupted: the table holds the {} fits done", rows.len()),
+        false => Ok(()),
     }
-    Ok(())
 }

@@ -122,7 +122,7 @@ fn rolling(a: RollingArgs) -> anyhow::Result<()> {
     )?;
     let profile = s.pressure_profile(a.profile_points.max(2));
     if a.model.common.json {
-        let mut v = serde_json::to_value(&s).context("serializing the rolling state")?;
+        let mut v = cefas_lti::export::to_json_value(&s).context("serializing the rolling state")?;
         if let Value::Object(o) = &mut v {
             o.insert("max_draft".into(), jf(m.max_draft()));
             o.insert(

@@ -40,7 +40,7 @@ pub fn run(args: ReproduceArgs) -> Result<()> {
         only: args.only.clone(),
         progress: !args.no_progress && !args.common.json,
     };
-    let run = report::run(cfg, &opts)?;
+    let run = report::run_until(cfg, &opts, &common::interrupt_flag())?;
     if args.common.json {
         let sections: Vec<_> = run
             .entries

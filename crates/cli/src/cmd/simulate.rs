@@ -2,21 +2,15 @@
 //! `cefas simulate steady` and `cefas simulate experiment N`: the dynamic line (`cefas_thesis::study::experiments`).
 
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::PathBuf;
 
-use cefas_plant::open_loop::{run_line_open_loop, LineRecord, LINE_RECORD_COLUMNS};
-use cefas_plant::params::Coupling;
+use cefas_plant::open_loop::LINE_RECORD_COLUMNS;
+use cefas_plant::open_loop::{open_loop_samples, parse_voltage_profile, run_line_open_loop, LineRecord};
 use cefas_plant::Line;
 use serde_json::json;
 
-use crate::common::{input_error, jf, load_params, CommonArgs};
+use crate::common::{input_error, jf, load_params, out_str, CommonArgs};
 use cefas_thesis::study::experiments as ex;
-
-/// Most samples of `simulate line` (`--duration / --ts`): 1e6 rows of 9 columns, 72 MB, about 150 MB of CSV.
-const LINE_MAX_SAMPLES: f64 = 1e6;
-/// Most actuator sub-steps of one `simulate line` run (`--duration` over the shortest sub-step).
-const LINE_MAX_SUBSTEPS: f64 = 1e9;
 
 /// Arguments of `cefas simulate`.
 #[derive(Debug, clap::Args)]
@@ -69,22 +63,14 @@ pub struct ExperimentArgs {
     out: Option<PathBuf>,
 }
 
-/// Writes to stdout; a closed pipe (`| head`) ends the output quietly.
-fn emit(text: &str) -> anyhow::Result<()> {
-    let mut o = std::io::stdout().lock();
-    match o.write_all(text.as_bytes()).and_then(|_| o.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => Ok(r?),
-    }
-}
-
 fn steady(a: SteadyArgs) -> anyhow::Result<()> {
     let p = ex::dynamic_params(a.common.config.as_deref())?;
     let req = ex::SteadyRequest::new(a.draft_m, a.roll_speed_rpm, a.heating_power_w);
-    emit(&ex::json_text(
+    out_str(&ex::json_text(
         &ex::steady_json(&ex::steady_point(p, &req)?),
         a.common.json,
-    ))
+    ));
+    Ok(())
 }
 
 fn experiment(a: ExperimentArgs) -> anyhow::Result<()> {
@@ -95,15 +81,15 @@ fn experiment(a: ExperimentArgs) -> anyhow::Result<()> {
     let files = a.out.as_ref().map_or(Ok(vec![]), |dir| ex::write_files(&r, dir))?;
     let s = r.summary();
     if a.common.json {
-        let mut v = serde_json::to_value(&s)?;
+        let mut v = cefas_lti::export::to_json_value(&s)?;
         v["files"] = json!(files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>());
-        emit(&format!("{v:#}\n"))?;
+        out_str(&format!("{v:#}\n"));
     } else if a.out.is_some() {
-        emit(&s.text(&files))?;
+        out_str(&s.text(&files));
     } else {
         let mut buf = Vec::new();
         ex::write_csv(&r, &mut buf)?;
-        emit(&String::from_utf8(buf)?)?;
+        out_str(&String::from_utf8(buf)?);
     }
     r.stop_error().map_or(Ok(()), Err)
 }
@@ -141,75 +127,28 @@ pub struct SimulateLineArgs {
     initial_position: Option<f64>,
 }
 
-fn read_profile(path: &PathBuf) -> anyhow::Result<Vec<(f64, f64)>> {
-    let at = |i: usize, why: String| input_error(format!("{}:{}: {why}", path.display(), i + 1));
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| input_error(format!("cannot read voltage profile {}: {e}", path.display())))?;
-    let mut rows: Vec<(f64, f64)> = vec![];
-    for (i, line) in text.lines().map(str::trim).enumerate() {
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        if f.len() != 2 {
-            return Err(at(i, format!("expected `time_s,voltage_v`, got `{line}`")));
-        }
-        match (f[0].parse::<f64>(), f[1].parse::<f64>()) {
-            (Ok(t), Ok(v)) if t.is_finite() && v.is_finite() => match rows.last() {
-                Some(&(tp, _)) if t < tp => return Err(at(i, format!("time {t} goes backwards (previous {tp})"))),
-                _ => rows.push((t, v)),
-            },
-            _ if rows.is_empty() && i == 0 => continue, // header
-            _ => return Err(at(i, format!("not two finite numbers: `{line}`"))),
-        }
-    }
-    if rows.is_empty() {
-        return Err(input_error(format!("{}: no samples", path.display())));
-    }
-    Ok(rows)
-}
-
 fn line(a: SimulateLineArgs) -> anyhow::Result<()> {
     let mut p = load_params(&a.common, &a.params, &a.preset)?;
     if let Some(x0) = a.initial_position {
         p.line.initial_position_m = x0;
-    }
-    if !(a.ts.is_finite() && a.ts > 0.0) {
-        return Err(input_error(format!("--ts must be positive, got {}", a.ts)));
     }
     if let Some(v) = a.step.filter(|v| !v.is_finite()) {
         return Err(input_error(format!("--step must be a finite voltage, got {v}")));
     }
     let profile = match (&a.step, &a.voltage_profile) {
         (Some(v), None) => vec![(0.0, *v)],
-        (None, Some(path)) => read_profile(path)?,
+        (None, Some(path)) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| input_error(format!("cannot read voltage profile {}: {e}", path.display())))?;
+            parse_voltage_profile(&text, &path.display().to_string()).map_err(input_error)?
+        }
         _ => return Err(input_error("give --step V or --voltage-profile FILE")),
     };
     let duration = a
         .duration
         .unwrap_or(a.step.map_or(profile[profile.len() - 1].0 + a.ts, |_| 5.0));
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(input_error(format!("--duration must be positive, got {duration}")));
-    }
-    let samples = duration / a.ts;
-    if samples > LINE_MAX_SAMPLES {
-        return Err(input_error(format!(
-            "--duration / --ts = {samples:.3e} samples: more than the limit {LINE_MAX_SAMPLES:e}"
-        )));
-    }
-    let sub = match p.line.coupling {
-        Coupling::TwoWay => p.line.coupling_substep_s.min(p.actuator.max_substep_s),
-        Coupling::OneWay => p.actuator.max_substep_s,
-    };
-    if duration / sub.min(a.ts) > LINE_MAX_SUBSTEPS {
-        return Err(input_error(format!(
-            "--duration / min(--ts, actuator.max_substep_s, line.coupling_substep_s if two-way) = {:.3e} sub-steps: \
-             more than the limit {LINE_MAX_SUBSTEPS:e}",
-            duration / sub.min(a.ts)
-        )));
-    }
+    let n = open_loop_samples(&p, a.ts, duration).map_err(input_error)?;
     let mut l = Line::new(&p).map_err(|e| input_error(e.to_string()))?;
-    let n = samples.round() as usize;
     let name = p.line.output.name();
     let LineRecord { rows, stopped } = run_line_open_loop(&mut l, &profile, a.ts, n);
     let mut cols = LINE_RECORD_COLUMNS;
@@ -230,13 +169,15 @@ fn line(a: SimulateLineArgs) -> anyhow::Result<()> {
             "stopped": stopped,
             "trajectory": cols_json,
         });
-        return emit(&format!("{v:#}\n"));
+        out_str(&format!("{v:#}\n"));
+        return Ok(());
     }
     let mut text = format!("{}\n", cols.join(","));
     for r in &rows {
         let _ = writeln!(text, "{}", r.map(|v| format!("{v:.9e}")).join(","));
     }
-    emit(&text)
+    out_str(&text);
+    Ok(())
 }
 
 /// Runs `cefas simulate`.

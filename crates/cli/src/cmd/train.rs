@@ -133,11 +133,22 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let episodes_before = trainer.log.len();
     let steps_before = trainer.total_steps;
     let t0 = Instant::now();
-    let reason = trainer.train(&RunOptions {
+    let opts = RunOptions {
         out_dir: Some(dir.clone()),
         progress: !args.common.json,
         episode_budget: None,
-    })?;
+    };
+    let reason = trainer.train_until(&opts, &crate::common::interrupt_flag())?;
+    if reason == StopReason::Interrupted {
+        return Err(anyhow::anyhow!(
+            "interrupted after {} episodes: checkpoint written to {}; continue with `cefas train --plant {} \
+             --resume --out {}`",
+            trainer.log.len(),
+            dir.join("checkpoint.bin").display(),
+            config.plant,
+            dir.display()
+        ));
+    }
     let wall = t0.elapsed().as_secs_f64();
     let policy = trainer.selected_policy();
     let eval = summarize(
@@ -156,7 +167,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         "stop_reason": match reason {
             StopReason::AverageReward(_) => "average_reward",
             StopReason::MaxEpisodes => "max_episodes",
-            StopReason::Budget => "budget",
+            StopReason::Budget | StopReason::Interrupted => "budget",
         },
         "final_reward": last.map(|r| jf(r.reward)),
         "final_average_reward": last.map(|r| jf(r.average_reward)),

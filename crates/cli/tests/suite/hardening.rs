@@ -401,3 +401,139 @@ fn pid_eval_margins_agree_with_lti_analyze_on_the_same_loop() {
     let wc_lti = a["margins"]["pm_frequency"].as_f64().unwrap();
     assert!((wc_eval / wc_lti - 1.0).abs() < 1e-6, "{wc_eval} vs {wc_lti}");
 }
+
+/// Every `null` in a JSON document, by path (`a.b[3].c`).
+fn nulls(v: &Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        Value::Null => out.push(path.to_string()),
+        Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .for_each(|(i, x)| nulls(x, &format!("{path}[{i}]"), out)),
+        Value::Object(o) => o.iter().for_each(|(k, x)| nulls(x, &format!("{path}.{k}"), out)),
+        _ => {}
+    }
+}
+
+/// The JSON of `args` (exit 0), with the paths of its `null`s that are not in `absent` (values that are absent
+/// by design, `Option::None`).
+fn json_without_nulls(args: &[&str], absent: &[&str]) -> Value {
+    let (code, out, err) = run(args);
+    assert_eq!(code, 0, "{args:?}: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}: {out}"));
+    let mut n = vec![];
+    nulls(&v, "", &mut n);
+    n.retain(|p| !absent.iter().any(|a| p.ends_with(a)));
+    assert!(n.is_empty(), "{args:?}: null at {n:?}");
+    v
+}
+
+/// Serde-serialized parts (the rolling state, the plant structure, the dynamic line's steady state and
+/// experiment summary, identification reports) name non-finite values (`cefas_lti::export::to_json_value`)
+/// instead of printing `null`; a `null` left is an absent value.
+#[test]
+fn serialized_documents_name_non_finite_values() {
+    let v = json_without_nulls(&["model", "rolling", "--json"], &[]);
+    assert!(v["entry_thickness"].is_number());
+    // the naive rank test of the actuator: its condition number is infinite where a singular value is 0
+    let v = json_without_nulls(&["model", "actuator", "--json"], &[]);
+    let cond = &v["structure"]["naive_controllability"]["condition"];
+    assert!(cond.is_number() || cond == "inf", "{cond}");
+    json_without_nulls(&["model", "line", "--json"], &[]);
+    json_without_nulls(&["simulate", "steady", "--json"], &[".cp_j_per_kg_k"]);
+    json_without_nulls(
+        &["simulate", "experiment", "1", "--duration", "20", "--json"],
+        &[".stopped"],
+    );
+    // identification of a first-order lag from a square wave
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = String::from("t,u,y\n");
+    let mut y = 0.0;
+    for k in 0..200 {
+        let u = if (k / 25) % 2 == 0 { 1.0 } else { -1.0 };
+        csv += &format!("{},{u},{y}\n", k as f64 * 0.1);
+        y = 0.9 * y + 0.2 * u;
+    }
+    let data = write(dir.path(), "lag.csv", &csv);
+    let base = ["identify", s(&data), "--input", "u", "--output", "y", "--time", "t"];
+    let v = json_without_nulls(
+        &[&base[..], &["--np", "1", "--json"]].concat(),
+        &[".fit_validation", ".model.ts"],
+    );
+    assert!(v["fit_estimation"].as_f64().unwrap() > 99.0, "{v}");
+    let v = json_without_nulls(
+        &[&base[..], &["--method", "n4sid", "--order", "1", "--json"]].concat(),
+        &[".fit_validation"],
+    );
+    assert_eq!(v["method"], "n4sid");
+    let mut sweep = base.to_vec();
+    sweep.insert(1, "sweep");
+    json_without_nulls(&[&sweep[..], &["--poles", "1..2", "--json"]].concat(), &[]);
+}
+
+/// Ctrl-C (SIGINT) during `cefas train`, before the first periodic checkpoint: the run writes its checkpoint at
+/// the interruption, says where, exits non-zero, and `--resume` continues from it.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_during_training_leaves_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = write(
+        dir.path(),
+        "long.toml",
+        "[env]\nfinal_time = 5.0\n[train]\ncheckpoint_every = 1000000\n",
+    );
+    let out = dir.path().join("run");
+    let child = cefas()
+        .args([
+            "train",
+            "--plant",
+            "tf21_sys",
+            "--episodes",
+            "1000000",
+            "--config",
+            s(&cfg),
+        ])
+        .args(["--out", s(&out)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait until a few episodes are logged (log.csv: header and one row per episode)
+    let log = out.join("log.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&log).map_or(0, |s| s.lines().count()) < 3 {
+        assert!(t0.elapsed().as_secs() < 60, "no episode logged in 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(!out.join("checkpoint.bin").exists(), "no periodic checkpoint yet");
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("interrupted after") && err.contains("checkpoint.bin"),
+        "{err}"
+    );
+    let done = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
+    assert!(done >= 2, "{done}");
+    // resumed with as many episodes as were done, it stops at once (max_episodes reached) and keeps them
+    let (code, stdout, err) = run(&[
+        "train",
+        "--plant",
+        "tf21_sys",
+        "--resume",
+        "--json",
+        "--episodes",
+        &done.to_string(),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["episodes"], done as u64);
+    assert_eq!(v["episodes_this_run"], 0);
+}

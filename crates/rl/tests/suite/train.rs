@@ -80,6 +80,59 @@ fn killed_and_resumed_equals_uninterrupted() {
     }
 }
 
+/// A stop request (Ctrl-C on the command line) ends the run after the episode in progress with the checkpoint,
+/// log and policy of the episodes done, also before the first periodic checkpoint; resumed, the run ends with the
+/// networks of an uninterrupted one. The flag is set before the start (0 episodes) and from another thread at
+/// an arbitrary moment (whatever episode it lands in).
+#[test]
+fn a_stop_request_writes_the_checkpoint_and_resumes_bit_identically() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let p = TrainParams {
+        checkpoint_every: 100,
+        ..params()
+    };
+    let mut full = Trainer::new(short_env(), DdpgParams::default(), p.clone(), 5).unwrap();
+    full.train(&RunOptions::default()).unwrap();
+    for delay_ms in [None, Some(30)] {
+        let dir = tempfile::tempdir().unwrap();
+        let flag = Arc::new(AtomicBool::new(delay_ms.is_none()));
+        let opts = RunOptions {
+            out_dir: Some(dir.path().to_path_buf()),
+            ..RunOptions::default()
+        };
+        let stop = flag.clone();
+        let setter = delay_ms.map(|ms| {
+            std::thread::spawn(move || {
+                std::thread::sleep(std::time::Duration::from_millis(ms));
+                flag.store(true, Ordering::SeqCst);
+            })
+        });
+        let mut first = Trainer::new(short_env(), DdpgParams::default(), p.clone(), 5).unwrap();
+        let reason = first.train_until(&opts, &stop).unwrap();
+        if let Some(h) = setter {
+            h.join().unwrap();
+        }
+        let done = first.log.len();
+        if delay_ms.is_none() {
+            assert_eq!((reason, done), (StopReason::Interrupted, 0));
+        } else {
+            assert!(
+                reason == StopReason::Interrupted || done == 6,
+                "{reason:?} after {done}"
+            );
+        }
+        let ck = dir.path().join("checkpoint.bin");
+        let mut resumed = Trainer::resume(short_env(), &ck, None).unwrap();
+        assert_eq!(resumed.log.len(), done, "{delay_ms:?}");
+        let csv = std::fs::read_to_string(dir.path().join("log.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 1 + done);
+        assert_eq!(resumed.train(&opts).unwrap(), StopReason::MaxEpisodes);
+        assert_eq!(resumed.agent.checksum(), full.agent.checksum(), "{delay_ms:?}");
+        assert_eq!(resumed.log, full.log);
+    }
+}
+
 #[test]
 fn corrupt_checkpoint_is_an_error() {
     let dir = tempfile::tempdir().unwrap();

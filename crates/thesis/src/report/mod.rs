@@ -166,7 +166,13 @@ pub fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> 
 
 /// Runs the report on the scenario `cfg` (after `--quick` when `opts.quick`): validates it, runs the chosen
 /// sections in order and writes `index.html` with every figure and table under `opts.out`.
-pub fn run(mut cfg: Config, opts: &ReportOptions) -> Result<ReportRun> {
+pub fn run(cfg: Config, opts: &ReportOptions) -> Result<ReportRun> {
+    run_until(cfg, opts, &std::sync::atomic::AtomicBool::new(false))
+}
+
+/// [`run`] that stops early when `stop` is set (the command line's Ctrl-C): the sections not started are
+/// listed as failed ("interrupted") and `index.html` is written with what was done.
+pub fn run_until(mut cfg: Config, opts: &ReportOptions, stop: &std::sync::atomic::AtomicBool) -> Result<ReportRun> {
     if opts.quick {
         cfg.quicken();
     }
@@ -199,9 +205,9 @@ pub fn run(mut cfg: Config, opts: &ReportOptions) -> Result<ReportRun> {
     for (id, title, thesis, f) in chosen {
         bar.set_message(title.to_string());
         let ts = Instant::now();
-        let outcome = match f(&ctx) {
-            Ok(o) => o,
-            Err(e) => Outcome::Failed(format!("{e:#}")),
+        let outcome = match stop.load(std::sync::atomic::Ordering::SeqCst) {
+            true => Outcome::Failed("interrupted (Ctrl-C) before this section".into()),
+            false => f(&ctx).unwrap_or_else(|e| Outcome::Failed(format!("{e:#}"))),
         };
         entries.push(Entry {
             id: id.into(),

@@ -7,6 +7,7 @@ mod dynamic_experiments;
 mod figure;
 mod long_training;
 mod model_figures;
+mod scenario_fuzz;
 mod table_5_2;
 mod thesis_review;
 mod user_data;

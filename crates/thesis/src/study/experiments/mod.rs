@@ -520,7 +520,7 @@ pub fn steady_point(params: DynamicLineParams, req: &SteadyRequest) -> Result<Dy
 /// The steady state as JSON: every scalar of [`DynamicSteadyState`] and the gap quantities, without the
 /// heated-line profile (`cp_j_per_kg_k` is `null` unless the properties are constant).
 pub fn steady_json(ss: &DynamicSteadyState) -> serde_json::Value {
-    let mut v = serde_json::to_value(ss).unwrap_or(serde_json::Value::Null);
+    let mut v = cefas_lti::export::to_json_value(ss).unwrap_or(serde_json::Value::Null);
     if let Some(o) = v.as_object_mut() {
         for k in ["profile_x_m", "profile_t_k", "actuator_state"] {
             o.remove(k);
