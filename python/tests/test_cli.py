@@ -1,0 +1,91 @@
+"""The package against the command line on the same inputs: the same library functions, so the same numbers
+to the last bit (JSON floats are printed shortest-round-trip, so they parse back exactly)."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+import cefas
+from cefas import _cefas
+
+MODELS = {
+    "tf71": {"tf": {"num": [1625.0, -1295.0], "den": [1.0, 1.47, 2.3, 2.7, 0.95, 0.54, 0.04, 0.000202]}, "ts": None},
+    "second_order": {"tf": {"num": [1.0], "den": [1.0, 0.6, 1.0]}, "ts": None},
+    "disc": {"tf": {"num": [0.1, 0.05], "den": [1.0, -1.2, 0.5]}, "ts": 0.1},
+    "ss2x1": {"ss": {"a": [[-1.0, 2.0], [-3.0, -4.0]], "b": [[1.0], [0.5]], "c": [[1.0, 0.0], [0.0, 1.0]],
+                     "d": [[0.0], [0.0]]}, "ts": None},
+}
+
+
+def run(bin_, *args):
+    p = subprocess.run([bin_, *map(str, args)], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout)
+
+
+def floats(v):
+    """The CLI's JSON numbers, with its names for non-finite values."""
+    if isinstance(v, list):
+        return [floats(x) for x in v]
+    if isinstance(v, str):
+        return {"inf": np.inf, "-inf": -np.inf, "nan": np.nan}[v]
+    return v
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_step_equals_cli(cefas_bin, tmp_path, name):
+    path = tmp_path / f"{name}.json"
+    path.write_text(json.dumps(MODELS[name]))
+    sys = _cefas.model_from_json(path.read_text())
+    # automatic grid
+    cli = run(cefas_bin, "lti", "step", path)
+    t, y = cefas.step(sys)
+    np.testing.assert_array_equal(t, np.array(cli["t"]))
+    y = y.reshape(sys.noutputs, sys.ninputs, -1)
+    np.testing.assert_array_equal(y, np.array(floats(cli["y"])))
+    # given final time and step
+    cli = run(cefas_bin, "lti", "step", path, "--t-final", 7.5, "--dt", 0.05 if sys.dt is None else sys.dt)
+    tg = _cefas.time_grid(sys, 7.5, 0.05 if sys.dt is None else sys.dt, "step")
+    t, y = cefas.step(sys, tg)
+    np.testing.assert_array_equal(t, np.array(cli["t"]))
+    np.testing.assert_array_equal(y.reshape(sys.noutputs, sys.ninputs, -1), np.array(floats(cli["y"])))
+
+
+@pytest.mark.parametrize("name", ["tf71", "second_order", "disc"])
+def test_analysis_equals_cli(cefas_bin, tmp_path, name):
+    path = tmp_path / f"{name}.json"
+    path.write_text(json.dumps(MODELS[name]))
+    sys = _cefas.model_from_json(path.read_text())
+    cli = run(cefas_bin, "lti", "analyze", path)
+    poles = np.array([complex(re, im) for re, im in floats(cli["poles"])])
+    np.testing.assert_array_equal(np.sort_complex(cefas.poles(sys)), np.sort_complex(poles))
+    zeros = np.array([complex(re, im) for re, im in floats(cli["zeros"])])
+    np.testing.assert_array_equal(np.sort_complex(cefas.zeros(sys)), np.sort_complex(zeros))
+    m = cefas.margin(sys)
+    cm = {k: floats(v) for k, v in cli["margins"].items()}
+    np.testing.assert_array_equal([m.gm, m.pm], [cm["gain_margin"], cm["phase_margin"]])
+    si = cefas.stepinfo(sys)
+    if "error" not in cli["step_info"]:
+        np.testing.assert_array_equal([si.rise_time, si.overshoot], [floats(cli["step_info"]["rise_time"]),
+                                                                     floats(cli["step_info"]["overshoot"])])
+
+
+def test_care_and_dare_equal_cli(cefas_bin, tmp_path):
+    a = [[0.0, 1.0], [-2.0, -0.3]]
+    b = [[0.0], [1.0]]
+    q = [[1.0, 0.0], [0.0, 2.0]]
+    r = [[0.5]]
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps({"a": a, "b": b, "q": q, "r": r}))
+    for kind, fn in (("care", cefas.care), ("dare", cefas.dare)):
+        if kind == "dare":
+            path.write_text(json.dumps({"a": [[0.9, 0.1], [0.0, 0.8]], "b": b, "q": q, "r": r}))
+            sol = fn([[0.9, 0.1], [0.0, 0.8]], b, q, r)
+        else:
+            sol = fn(a, b, q, r)
+        cli = run(cefas_bin, "riccati", kind, path, "--json")
+        np.testing.assert_array_equal(sol.X, np.array(cli["x"]))
+        assert sol.residual == floats(cli["residual"])
+        assert sol.condition == floats(cli["condition"])
