@@ -20,6 +20,7 @@ pub mod pid;
 pub mod pidtune;
 pub mod pidtune_report;
 pub mod reference;
+pub mod schedule;
 pub mod sim;
 
 pub use controller::Controller;

@@ -13,6 +13,7 @@
 pub mod controllers;
 pub mod evaluate;
 pub mod experiments;
+pub mod line_control;
 pub mod plants;
 pub mod presets;
 pub mod table_5_2;

@@ -5,6 +5,7 @@
 mod document;
 mod dynamic_experiments;
 mod figure;
+mod line_control;
 mod long_training;
 mod model_figures;
 mod scenario_fuzz;
