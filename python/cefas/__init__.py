@@ -604,7 +604,7 @@ def dlqe(*args, NN=None) -> KalmanResult:
 
 def lqg(sys, Q, R, QN, RN, G=None, form: str = "current") -> LqgResult:
     """LQG regulator: LQR on ``(Q, R)`` and a Kalman filter on ``(QN, RN)`` with noise input ``G`` (default
-    ``B``) (``cefas_control::lqg::lqg``); the controller maps ``y`` to ``u``."""
+    the identity) (``cefas_control::lqg::lqg``); the controller maps ``y`` to ``u``."""
     d = _cefas.lqg(_sys(sys), _mat(Q, "Q"), _mat(R, "R"), _mat(QN, "QN"), _mat(RN, "RN"), _optmat(G, "G"), form)
     return LqgResult(d["controller"], LqrResult(**d["regulator"]), KalmanResult(**d["filter"]))
 

@@ -113,6 +113,9 @@ def error_class(crate: str, kind: str) -> Type[CefasError]:
     if cls is None:
         c = _CRATES.get(crate, CefasError)
         k = _KINDS.get(kind, NumericalError)
+        if c is CefasError:  # the package's own checks (no crate): the kind's class alone
+            _MADE[key] = k
+            return k
         name = c.__name__.replace("Error", "") + k.__name__.replace("Cefas", "")
         cls = type(name, (c, k), {"__module__": "cefas", "crate": crate, "kind": kind})
         _MADE[key] = cls

@@ -101,12 +101,13 @@ def test_designs():
     K, S, E = cefas.lqr(sys, np.eye(2), [[1.0]])
     np.testing.assert_allclose(K, [[1.0, np.sqrt(3.0)]], rtol=1e-10)  # double integrator closed form
     L, P, E2 = cefas.lqe(sys.A, sys.B, sys.C, [[1.0]], [[1.0]])
-    np.testing.assert_allclose(L, [[np.sqrt(3.0)], [1.0]], rtol=1e-10)
+    # the dual of the LQR with Q = G G^T = diag(0, 1): L = [sqrt(2); 1]
+    np.testing.assert_allclose(L, [[np.sqrt(2.0)], [1.0]], rtol=1e-10)
     d = cefas.c2d(sys, 0.1)
     Kd, Sd, Ed = cefas.dlqr(d, np.eye(2), [[1.0]])
     assert np.all(np.abs(Ed) < 1)
     assert cefas.lqi(sys, np.eye(3), [[1.0]]).K.shape == (1, 3)
-    lqg = cefas.lqg(d, np.eye(2), [[1.0]], [[1.0]], [[1.0]])
+    lqg = cefas.lqg(d, np.eye(2), [[1.0]], np.eye(2), [[1.0]])
     assert lqg.controller.ninputs == 1
     pid = cefas.pidtune(cefas.tf([1.0], [1.0, 3.0, 3.0, 1.0]), "PI")
     assert pid.kp > 0 and pid.ki > 0

@@ -12,7 +12,7 @@ def test_lti_input_error_names_the_matrix():
     with pytest.raises(cefas.InputError) as e:
         cefas.ss([[1.0, 2.0], [3.0, 4.0]], [[1.0], [0.0], [0.0]], [[1.0, 0.0]], [[0.0]])
     assert isinstance(e.value, cefas.LtiError) and isinstance(e.value, ValueError)
-    assert e.value.field == "B" or "B" in (e.value.field or ""), e.value.field
+    assert e.value.field.lower().startswith("b"), e.value.field
     with pytest.raises(cefas.InputError) as e:
         cefas.care([[1.0, np.nan], [0.0, 1.0]], [[1.0], [0.0]], np.eye(2), [[1.0]])
     assert e.value.field.startswith("A"), e.value.field

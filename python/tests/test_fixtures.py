@@ -33,9 +33,10 @@ def match_roots(got, ref, tol):
         got.pop(k)
 
 
-def num(v):
+def num(v, inf=True):
+    """JSON null: infinite (margins) or NaN (frequencies), as crates/lti/tests/suite/margins.rs reads it."""
     if v is None:
-        return float("inf")
+        return float("inf") if inf else float("nan")
     if isinstance(v, str):
         return float(v)
     return float(v)
@@ -46,9 +47,10 @@ def test_poles_and_zeros_match_python_control(lti_fixture):
     n = 0
     for s in fx["systems"]:
         sys = model_of(s)
-        match_roots(cefas.poles(sys), cplx(s["poles"]), 1e-6)
-        if sys.ninputs == 1 and sys.noutputs == 1:
-            match_roots(cefas.zeros(sys), cplx(s["zeros"]), 1e-5)
+        # multiple poles are determined to eps^(1/k) only (crates/lti/tests/suite/analysis.rs)
+        tol = 1e-2 if s["name"] in ("high_order6", "third_order_lag") else 1e-7
+        match_roots(cefas.poles(sys), cplx(s["poles"]), tol)
+        match_roots(cefas.zeros(sys), cplx(s["zeros"]), 1e-6)
         n += 1
     assert n >= 25
 
@@ -81,10 +83,11 @@ def test_margins_match_python_control(lti_fixture):
         sys = model_of(case)
         m = cefas.stability_margins(sys)
         for key in ("gm", "pm", "sm", "wpc", "wgc", "wms"):
-            ref = num(case[key])
+            ref = num(case[key], not key.startswith("w"))
             ours = getattr(m, key)
             tol = 1e-4 if key == "wms" else 1e-6
             same = (np.isnan(ref) and np.isnan(ours)) or ours == ref or abs(ours - ref) <= tol * max(abs(ref), 1e-12)
+            same = same or (np.isinf(ours) and np.isinf(ref) and np.sign(ours) == np.sign(ref))
             assert same, f"{case['name']} {key}: {ours} vs python-control {ref}"
         gm, pm, wpc, wgc = cefas.margin(sys)
         assert (gm, pm) == (m.gm, m.pm)
@@ -130,7 +133,7 @@ def test_care_meets_scipys_accuracy_demand(lti_fixture):
         x = sol.X
         res = x @ a + a.T @ x + q - x @ b @ np.linalg.solve(r, b.T @ x)
         assert np.max(np.abs(res)) < 1.5 * 10.0 ** (-c["min_decimal"]), (c["case"], np.max(np.abs(res)))
-        if sol.condition < 1e6:
+        if sol.condition < 1e6 and c["x_scipy"] is not None:
             assert rel_fro(x, c["x_scipy"]) < 1e-8 * max(sol.condition, 1.0), (c["case"], rel_fro(x, c["x_scipy"]))
         X, L, G = sol
         assert X is sol.X and sol.residual >= 0.0

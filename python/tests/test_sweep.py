@@ -16,11 +16,11 @@ NOMINAL = {
     "resistance_ohm": 2.2,
 }
 
-# the smallest training that exercises everything: 3 episodes of 100 steps, tiny networks
+# the smallest training that exercises everything: 3 episodes of up to 200 steps with updates, tiny networks
 TINY = {
     "agent": {"actor_hidden": [8], "critic_state_hidden": [8], "critic_common": 8, "minibatch": 16,
-              "buffer_length": 1000, "learning_starts": 32},
-    "env": {"final_time": 10.0},
+              "buffer_length": 1000, "learning_starts": 16},
+    "env": {"final_time": 20.0},
     "train": {"max_episodes": 3, "eval_every": 0, "eval_references": 2},
 }
 

@@ -122,7 +122,7 @@ pub fn lqe<'py>(
     kalman_dict(py, &d)
 }
 
-/// LQG regulator: LQR on `(Q, R)` and a Kalman filter on `(QN, RN)` with noise input `G` (default `B`)
+/// LQG regulator: LQR on `(Q, R)` and a Kalman filter on `(QN, RN)` with noise input `G` (default `I`)
 /// (`cefas_control::lqg::lqg`); the controller as a model from `y` to `u`, and both designs.
 #[pyfunction]
 #[pyo3(signature = (sys, q, r, qn, rn, g=None, form="current"))]
