@@ -107,6 +107,24 @@ pub struct AllMargins {
     pub nyquist_gain_margin: Option<f64>,
     /// The sample time of a discrete loop (for the frequency `pi/T` of [`AllMargins::nyquist_gain_margin`]).
     pub ts: Option<f64>,
+    /// How `L(jw)` was evaluated on the grid and during the refinement.
+    pub evaluation: LoopEvaluation,
+}
+
+/// How the margin routines evaluate `L(jw)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoopEvaluation {
+    /// Directly: Horner on a transfer function's polynomials, an LU solve of `(jwI - A)` for a small
+    /// state-space loop.
+    Direct,
+    /// In orthogonal upper Hessenberg coordinates, `O(n^2)` per frequency (Laub 1981), state-space loops of at
+    /// least 40 states where no `O(n)` form passes the check.
+    Hessenberg,
+    /// Modal sum `D + sum r_i/(jw - lambda_i)`, `O(n)` per frequency, checked against the Hessenberg form.
+    Modal,
+    /// Pole-zero product `k prod (jw - z_i) / prod (jw - p_i)`, `O(n)` per frequency, checked against the
+    /// Hessenberg form (where the eigenvector matrix is too ill-conditioned for the modal sum).
+    PoleZeroProduct,
 }
 
 impl AllMargins {
@@ -209,6 +227,8 @@ struct Loop<'a> {
     rational: Option<(&'a [f64], &'a [f64])>,
     /// A large state-space loop (at least [`HESSENBERG_MIN_STATES`] states): coarser grid, see [`Loop::grid`].
     large: bool,
+    /// How `eval` evaluates.
+    evaluation: LoopEvaluation,
 }
 
 impl Loop<'_> {
@@ -295,6 +315,7 @@ fn margins_with_dc_crossing(lp: &Loop) -> AllMargins {
         dc_gain_crossover: None,
         ts: lp.domain.ts(),
         nyquist_gain_margin: None,
+        evaluation: lp.evaluation,
     };
     let l0 = (lp.eval)(0.0);
     if l0.re.is_finite() && l0.im.is_finite() && l0.re <= 0.0 && l0.im.abs() <= 1e-12 * l0.norm().max(1e-300) {
@@ -741,6 +762,7 @@ fn loop_from_tf(l: &Tf) -> Result<Loop<'_>> {
             None
         },
         large: false,
+        evaluation: LoopEvaluation::Direct,
     })
 }
 
@@ -752,7 +774,15 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
             l.n_inputs()
         )));
     }
-    let mut roots = l.poles()?;
+    let large = l.n_states() >= HESSENBERG_MIN_STATES;
+    // Large loops: the modal form (one eigen-decomposition) evaluates L in O(n) per frequency; its poles are the
+    // eigenvalues, so they are not computed twice.
+    let modal = if large { ModalSiso::new(l) } else { None };
+    let mut roots = match &modal {
+        Some(m) => m.poles.clone(),
+        None => l.poles()?,
+    };
+    let n_poles = roots.len();
     if l.n_states() > 0 {
         // Invariant zeros of the pencil, not the roots of the transfer function's numerator (whose coefficients
         // carry no information for a few hundred states).
@@ -774,14 +804,37 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
     let dom = l.domain();
     // From HESSENBERG_MIN_STATES states on, the loop is evaluated in Hessenberg coordinates: O(n^2) per
     // frequency instead of O(n^3).
-    let eval: Box<dyn Fn(f64) -> C64 + '_> = if l.n_states() >= HESSENBERG_MIN_STATES {
+    let evaluation;
+    let eval: Box<dyn Fn(f64) -> C64 + '_> = if large {
         let h = crate::analysis::HessenbergSs::new(l);
-        Box::new(move |w| {
+        let hess = move |w: f64| {
             h.eval(eval_point(dom, w))
                 .map(|v| v[0])
                 .unwrap_or(C64::new(f64::INFINITY, f64::NAN))
+        };
+        let (lo, hi) = feature_decades(&feat, dom);
+        let (p, z) = roots.split_at(n_poles);
+        let modal = modal.map(FastLoop::Modal).filter(|m| m.agrees_with(&hess, &feat, dom));
+        let product = ProductSiso::new(p, z, 10f64.powf(0.5 * (lo + hi)), &hess, dom)
+            .map(FastLoop::Product)
+            .filter(|m| m.agrees_with(&hess, &feat, dom));
+        evaluation = match (&modal, &product) {
+            (Some(_), _) => LoopEvaluation::Modal,
+            (None, Some(_)) => LoopEvaluation::PoleZeroProduct,
+            (None, None) => LoopEvaluation::Hessenberg,
+        };
+        // Where the modal sum cancels (far above the poles, where |L| is tiny against its terms), the product
+        // form; where neither can be trusted at a point, the Hessenberg form.
+        Box::new(move |w| {
+            let s = eval_point(dom, w);
+            modal
+                .as_ref()
+                .and_then(|m| m.eval(s))
+                .or_else(|| product.as_ref().and_then(|m| m.eval(s)))
+                .unwrap_or_else(|| hess(w))
         })
     } else {
+        evaluation = LoopEvaluation::Direct;
         Box::new(move |w| eval_ss(l, eval_point(dom, w))[0])
     };
     Ok(Loop {
@@ -796,8 +849,129 @@ fn loop_from_ss(l: &Ss) -> Result<Loop<'_>> {
             None
         },
         rational: None,
-        large: l.n_states() >= HESSENBERG_MIN_STATES,
+        large,
+        evaluation,
     })
+}
+
+/// A SISO loop in modal form, `L(s) = D + sum_i r_i / (s - lambda_i)` with `A = V diag(lambda) V^{-1}` and
+/// residues `r_i = (C V)_i (V^{-1} B)_i` (Kailath 1980, sec. 6.2): `O(n)` per frequency instead of the
+/// Hessenberg form's `O(n^2)`.
+struct ModalSiso {
+    poles: Vec<C64>,
+    res: Vec<C64>,
+    d: f64,
+}
+
+impl ModalSiso {
+    fn new(l: &Ss) -> Option<ModalSiso> {
+        let (poles, v) = crate::linalg::eigen(l.a()).ok()?;
+        let n = poles.len();
+        let mut vm: Vec<C64> = (0..n * n).map(|k| v[(k / n, k % n)]).collect();
+        let mut x: Vec<C64> = (0..n).map(|i| C64::new(l.b()[(i, 0)], 0.0)).collect();
+        if !crate::response::cplx::solve_in_place(n, &mut vm, 1, &mut x) {
+            return None;
+        }
+        let res: Vec<C64> = (0..n)
+            .map(|i| {
+                let cv: C64 = (0..n).map(|k| v[(k, i)] * l.c()[(0, k)]).sum();
+                cv * x[i]
+            })
+            .collect();
+        let ok = res.iter().chain(&poles).all(|z| z.re.is_finite() && z.im.is_finite());
+        ok.then_some(ModalSiso {
+            poles,
+            res,
+            d: l.d()[(0, 0)],
+        })
+    }
+}
+
+/// A SISO loop in product form, `L(s) = k prod_i (s - z_i) / prod_i (s - p_i)` over its poles and invariant
+/// zeros, summed as logarithms (no overflow for hundreds of factors); `k` is fitted to the Hessenberg evaluation
+/// at one frequency. `O(n)` per frequency; the fallback where the modal form is ill-conditioned (a companion
+/// realization of a high-degree transfer function).
+struct ProductSiso {
+    poles: Vec<C64>,
+    zeros: Vec<C64>,
+    ln_k: C64,
+}
+
+impl ProductSiso {
+    fn new(poles: &[C64], zeros: &[C64], w0: f64, hess: &dyn Fn(f64) -> C64, dom: Domain) -> Option<ProductSiso> {
+        let mut m = ProductSiso {
+            poles: poles.to_vec(),
+            zeros: zeros.to_vec(),
+            ln_k: C64::new(0.0, 0.0),
+        };
+        let (g0, s0) = (hess(w0), eval_point(dom, w0));
+        let ln_g0 = C64::new(g0.norm().ln(), g0.im.atan2(g0.re));
+        m.ln_k = ln_g0 - m.ln_ratio(s0)?;
+        (m.ln_k.re.is_finite() && m.ln_k.im.is_finite()).then_some(m)
+    }
+
+    /// `sum ln(s - z_i) - sum ln(s - p_i)`, `None` at a pole or zero.
+    fn ln_ratio(&self, s: C64) -> Option<C64> {
+        let ln = |d: C64| C64::new(d.norm().ln(), d.im.atan2(d.re));
+        let v = self.zeros.iter().map(|z| ln(s - z)).sum::<C64>() - self.poles.iter().map(|p| ln(s - p)).sum::<C64>();
+        (v.re.is_finite() && v.im.is_finite()).then_some(v)
+    }
+}
+
+/// An `O(n)` evaluation of a large SISO loop, used by the grid margin method only where it reproduces the
+/// Hessenberg evaluation to `1e-9` (relative) at the check frequencies of [`FastLoop::agrees_with`]; at a point
+/// where it cannot be trusted ([`FastLoop::eval`] gives `None`) the Hessenberg form is evaluated instead.
+enum FastLoop {
+    Modal(ModalSiso),
+    Product(ProductSiso),
+}
+
+impl FastLoop {
+    /// `L(s)`, or `None` where the modal sum cancels (its terms' moduli add up to more than `1e4 |L|`) or `s`
+    /// is a pole.
+    fn eval(&self, s: C64) -> Option<C64> {
+        match self {
+            FastLoop::Modal(m) => {
+                let (mut sum, mut mag) = (C64::new(m.d, 0.0), m.d.abs());
+                for (r, p) in m.res.iter().zip(&m.poles) {
+                    let t = r / (s - p);
+                    sum += t;
+                    mag += t.norm();
+                }
+                (sum.re.is_finite() && sum.im.is_finite() && mag <= 1e4 * sum.norm()).then_some(sum)
+            }
+            FastLoop::Product(m) => {
+                let v = (m.ln_k + m.ln_ratio(s)?).exp();
+                (v.re.is_finite() && v.im.is_finite()).then_some(v)
+            }
+        }
+    }
+
+    /// Whether this form and the Hessenberg evaluation agree to `1e-9` (relative) at the natural frequencies
+    /// of up to 64 of the loop's poles and zeros (each moved by 1 %, off an undamped pole) and at 16 frequencies
+    /// spread over their decades.
+    fn agrees_with(&self, hess: &dyn Fn(f64) -> C64, feat: &[(f64, f64)], dom: Domain) -> bool {
+        let (lo, hi) = feature_decades(feat, dom);
+        let step = feat.len().div_ceil(64).max(1);
+        let mut ws: Vec<f64> = feat
+            .iter()
+            .step_by(step)
+            .map(|f| 1.01 * f.0)
+            .filter(|w| *w > 0.0)
+            .collect();
+        ws.extend((0..16).map(|k| 10f64.powf(lo + (hi - lo) * k as f64 / 15.0)));
+        if let Domain::Discrete { ts } = dom {
+            ws.retain(|w| *w < std::f64::consts::PI / ts);
+        }
+        ws.iter().all(|&w| {
+            let exact = hess(w);
+            match self.eval(eval_point(dom, w)) {
+                Some(m) => (m - exact).norm() <= 1e-9 * exact.norm(),
+                // such a point is evaluated in Hessenberg form anyway
+                None => true,
+            }
+        })
+    }
 }
 
 /// All margins of a SISO loop transfer function: the polynomial method up to degree

@@ -84,7 +84,7 @@ fn rss_models_are_analyzed_in_seconds() {
         if n >= 300 {
             // The expensive parts on their own, for the record.
             let t1 = Instant::now();
-            let _ = cefas_lti::response::margins::all_margins(&sys);
+            let ev = cefas_lti::response::margins::all_margins(&sys).map(|m| m.evaluation);
             let tm = t1.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let _ = cefas_lti::response::stepinfo::stepinfo(&sys, &StepInfoOptions::default());
@@ -96,7 +96,7 @@ fn rss_models_are_analyzed_in_seconds() {
             let _ = (sys.poles(), cefas_lti::analysis::zeros(&sys));
             let tp = t1.elapsed().as_secs_f64();
             eprintln!(
-                "{name}: margins {tm:.2} s, step info {ts:.2} s, staircases {tc:.2} s, poles and zeros {tp:.2} s"
+                "{name}: margins {tm:.2} s ({ev:?}), step info {ts:.2} s, staircases {tc:.2} s, poles and zeros {tp:.2} s"
             );
         }
         check(secs < 60.0, format!("{name}: {secs} s"));
@@ -204,8 +204,8 @@ fn degree_500_transfer_function() {
     let _ = tf.poles();
     eprintln!("tf500: poles {:.2} s", t0.elapsed().as_secs_f64());
     let t0 = Instant::now();
-    let _ = all_margins_tf(&tf);
-    eprintln!("tf500: margins {:.2} s", t0.elapsed().as_secs_f64());
+    let ev = all_margins_tf(&tf).map(|m| m.evaluation);
+    eprintln!("tf500: margins {:.2} s ({ev:?})", t0.elapsed().as_secs_f64());
     let t0 = Instant::now();
     let ss = cefas_lti::balance::ssbal_model(&cefas_lti::convert::tf2ss(&tf).unwrap()).unwrap();
     let _ = ctrb_staircase(&ss, None);
