@@ -703,6 +703,20 @@ def compare(data: IdData, model, delay: int = 0, initial_condition: str = "estim
 # RL and the report
 
 
+_NONFINITE = {"inf": float("inf"), "-inf": float("-inf"), "nan": float("nan")}
+
+
+def _finite_names(v):
+    """The library's JSON names for non-finite numbers ("inf", "-inf", "nan") as floats."""
+    if isinstance(v, dict):
+        return {k: _finite_names(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_finite_names(x) for x in v]
+    if isinstance(v, str) and v in _NONFINITE:
+        return _NONFINITE[v]
+    return v
+
+
 def train_config(plant: str = "tf21_sys", **overrides) -> dict:
     """The resolved training configuration: the plant's defaults overridden key by key (``seed``, ``env``,
     ``agent``, ``train`` dicts), as ``cefas train --config`` resolves it."""
@@ -722,6 +736,8 @@ def train(plant: str = "tf21_sys", seed: Optional[int] = None, episodes: Optiona
         over["train"] = dict(over["train"], max_episodes=int(episodes))
     c = _cefas.train_config(plant, _json.dumps(over) if over else None)
     d = _json.loads(_cefas.train(c, out, int(eval_references)))
+    d["evaluation"] = _finite_names(d["evaluation"])
+    d["log"] = _finite_names(d["log"])
     return TrainResult(**d)
 
 
@@ -739,7 +755,7 @@ def evaluate(policy, plant: str = "tf21_sys", references: int = 20, seed: int = 
     text = policy if isinstance(policy, str) else _json.dumps(policy)
     d = _json.loads(_cefas.evaluate(text, plant, int(references), int(seed),
                                     None if env is None else _json.dumps(env)))
-    return EvaluationResult(**d)
+    return EvaluationResult(**_finite_names(d))
 
 
 def reproduce(out: str, scenario: Optional[str] = None, quick: bool = False,

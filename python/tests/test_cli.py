@@ -89,3 +89,34 @@ def test_care_and_dare_equal_cli(cefas_bin, tmp_path):
         np.testing.assert_array_equal(sol.X, np.array(cli["x"]))
         assert sol.residual == floats(cli["residual"])
         assert sol.condition == floats(cli["condition"])
+
+
+TINY = {
+    "agent": {"actor_hidden": [8], "critic_state_hidden": [8], "critic_common": 8, "minibatch": 16,
+              "buffer_length": 1000, "learning_starts": 16},
+    "env": {"final_time": 20.0},
+    "train": {"max_episodes": 2, "eval_every": 0, "eval_references": 2},
+}
+
+
+def toml_of(d):
+    lines = []
+    for table, kv in d.items():
+        lines.append(f"[{table}]")
+        for k, v in kv.items():
+            lines.append(f"{k} = {json.dumps(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def test_train_equals_cli(cefas_bin, tmp_path):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(toml_of(TINY))
+    cli = run(cefas_bin, "train", "--plant", "tf21_sys", "--seed", 3, "--out", tmp_path / "run", "--config", cfg,
+              "--json")
+    r = cefas.train("tf21_sys", seed=3, config=TINY)
+    assert r.weights_checksum == cli["weights_checksum"]
+    assert r.policy_checksum == cli["policy_checksum"]
+    assert len(r.log) == cli["episodes"]
+    assert r.final_average_reward == floats(cli["final_average_reward"])
+    ev = cefas.evaluate(r, "tf21_sys")  # the CLI's 20 references, seed 2024
+    assert ev.summary["mean_iae"] == floats(cli["evaluation"]["mean_iae"])
