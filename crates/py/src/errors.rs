@@ -15,9 +15,33 @@ use cefas_rl::RlError;
 use cefas_sysid::SysidError;
 use pyo3::prelude::*;
 
-/// A cefas error on its way to Python (or a Python error raised while building a result, passed through).
+/// A cefas error on its way to Python (or a Python error raised while building a result, passed through);
+/// boxed, so that `Result`s stay small.
 #[derive(Debug)]
-pub struct Error {
+pub struct Error(Box<ErrorInfo>);
+
+impl std::ops::Deref for Error {
+    type Target = ErrorInfo;
+    fn deref(&self) -> &ErrorInfo {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Error {
+    fn deref_mut(&mut self) -> &mut ErrorInfo {
+        &mut self.0
+    }
+}
+
+impl From<ErrorInfo> for Error {
+    fn from(i: ErrorInfo) -> Self {
+        Error(Box::new(i))
+    }
+}
+
+/// What an [`Error`] holds.
+#[derive(Debug)]
+pub struct ErrorInfo {
     /// A Python exception raised by the binding's own calls into Python, passed through as it is.
     pub raised: Option<PyErr>,
     /// The crate: `lti`, `control`, `sysid`, `plant`, `rl`, `thesis`.
@@ -36,24 +60,26 @@ pub type PyRes<T> = std::result::Result<T, Error>;
 impl Error {
     /// An input error of the binding itself (a shape the Rust API cannot express), reported as `lti`'s.
     pub fn input(krate: &'static str, field: &str, message: impl Into<String>) -> Self {
-        Error {
+        ErrorInfo {
             raised: None,
             krate,
             kind: "input",
             field: Some(field.to_string()),
             message: message.into(),
         }
+        .into()
     }
 }
 
 fn new(krate: &'static str, kind: &'static str, field: Option<&str>, message: String) -> Error {
-    Error {
+    ErrorInfo {
         raised: None,
         krate,
         kind,
         field: field.map(|f| f.to_string()),
         message,
     }
+    .into()
 }
 
 impl From<LtiError> for Error {
@@ -186,19 +212,21 @@ fn field_in(msg: &str) -> Option<String> {
 
 impl From<PyErr> for Error {
     fn from(e: PyErr) -> Self {
-        Error {
+        ErrorInfo {
             raised: Some(e),
             krate: "py",
             kind: "python",
             field: None,
             message: String::new(),
         }
+        .into()
     }
 }
 
 impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
-        if let Some(raised) = e.raised {
+        let mut e = e.0;
+        if let Some(raised) = e.raised.take() {
             return raised;
         }
         Python::attach(|py| {

@@ -62,13 +62,14 @@ fn overridden<T: Serialize + DeserializeOwned>(
         let msg = e.to_string();
         // serde names the key: "unknown field `x`, expected one of ..." / "invalid type ... for key `x`"
         let field = msg.split('`').nth(1).unwrap_or(what).to_string();
-        Error {
+        crate::errors::ErrorInfo {
             raised: None,
             krate,
             kind: "input",
             field: Some(field),
             message: format!("{what}: {msg}"),
         }
+        .into()
     })
 }
 
