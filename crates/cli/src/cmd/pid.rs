@@ -190,6 +190,14 @@ fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let ki = a.ki.or(cfg.ki).unwrap_or(0.0);
     let kd = a.kd.or(cfg.kd).unwrap_or(0.0);
     let n = a.n.or(cfg.n).unwrap_or(if kd == 0.0 { 0.0 } else { 100.0 });
+    if let Some((k, v)) = [("--kp", kp), ("--ki", ki), ("--kd", kd)]
+        .into_iter()
+        .find(|(_, v)| v.abs() > 1e100)
+    {
+        return Err(input_error(format!(
+            "{k} {v:e}: at most 1e100 in magnitude (the loop's coefficients overflow)"
+        )));
+    }
     let g = PidGains::with_n(kp, ki, kd, n).map_err(|e| input_error(e.to_string()))?;
     let rep = pidtune::analyze_loop(&plant, &g).map_err(|e| input_error(e.to_string()))?;
     let si = loop_step_info(&plant, &g);

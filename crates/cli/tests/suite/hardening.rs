@@ -537,3 +537,36 @@ fn ctrl_c_during_training_leaves_a_checkpoint() {
     assert_eq!(v["episodes"], done as u64);
     assert_eq!(v["episodes_this_run"], 0);
 }
+
+/// Inputs the issue did not list, found by the review (docs/validation.md, "Issue 18: fuzzing to 1e6 ..."):
+/// PID gains whose loop cannot be represented are refused instead of reported as an unstable loop with Ms 0.
+#[test]
+fn inputs_beyond_the_issue_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let lag = write(
+        dir.path(),
+        "lag.json",
+        r#"{"tf": {"num": [1], "den": [1, 1]}, "ts": null}"#,
+    );
+    refused(
+        &["pid", "eval", s(&lag), "--kp", "1e308", "--ki", "1e308"],
+        &["--kp", "1e100"],
+    );
+    let empty = write(dir.path(), "empty.csv", "");
+    refused(&["simulate", "line", "--voltage-profile", s(&empty)], &["no samples"]);
+    refused(
+        &[
+            "identify",
+            s(&empty),
+            "--input",
+            "0",
+            "--output",
+            "1",
+            "--ts",
+            "1",
+            "--np",
+            "1",
+        ],
+        &["data file"],
+    );
+}
