@@ -47,6 +47,8 @@ enum Command {
     Plot(cmd::plot::PlotArgs),
     /// Reproduce the thesis' figures and tables as an HTML report.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Closed loops on the dynamic line: `cefas control line --controller pid|lqg|mpc --scenario NAME`.
+    Control(cmd::control::ControlArgs),
 }
 
 fn main() {
@@ -73,6 +75,7 @@ fn main() {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Plot(a) => cmd::plot::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
+        Command::Control(a) => cmd::control::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod control;
 pub mod design;
 pub mod evaluate;
 pub mod identify;

@@ -2,6 +2,7 @@
 //! per crate: each binary links the whole dependency graph, so one binary instead of one per file
 //! keeps CI's link time down). Run one module with `cargo test --workspace --test suite MODULE::`.
 
+mod control_line;
 mod evaluate_report_agree;
 mod hardening;
 mod identify_mimo_cli;

@@ -156,6 +156,12 @@ pub fn sections() -> Vec<(&'static str, &'static str, &'static str, SectionFn)> 
             sections::dynamic_line::sec_dynamic_line,
         ),
         (
+            "line_control",
+            "Pressure and temperature together on the dynamic line: PID, LQG and MPC",
+            "issue 15",
+            sections::line_control::sec_line_control,
+        ),
+        (
             "review",
             "What this reproduction shows about the thesis",
             "table 3.3; sections 3.1, 4.1, 5.1",

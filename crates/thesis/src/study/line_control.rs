@@ -211,7 +211,7 @@ pub struct LineLimits {
     pub heating_max_factor: f64,
     /// Largest voltage change per second (V/s). Default 100 V/s (2 V per 20 ms sample).
     pub voltage_rate_v_per_s: f64,
-    /// Largest heating change per second as a multiple of the nominal heating. Default 0.5 /s.
+    /// Largest heating change per second as a multiple of the nominal heating. Default 2 /s.
     pub heating_rate_per_s: f64,
     /// Soft upper limit of the gap temperature above its nominal value (K). Default 60 K.
     pub t_gap_max_above_nominal_k: f64,
@@ -224,7 +224,7 @@ impl Default for LineLimits {
             heating: None,
             heating_max_factor: 2.0,
             voltage_rate_v_per_s: 100.0,
-            heating_rate_per_s: 0.5,
+            heating_rate_per_s: 2.0,
             t_gap_max_above_nominal_k: 60.0,
         }
     }
@@ -300,7 +300,7 @@ pub struct LineMpcSettings {
     pub prediction_horizon: usize,
     /// Control horizon (samples). Default 4.
     pub control_horizon: usize,
-    /// Output weights, times `1/Δp²` and `1/ΔT²` (`ΔT` = 5 K). Default `[1, 1]`.
+    /// Output weights, times `1/Δp²` and `1/ΔT²` (`ΔT` = 5 K). Default `[10, 1]`.
     pub output_weight: [f64; 2],
     /// Input-rate weights (per V², per W² per sample). Default `[1e-3, 1e-9]`.
     pub input_rate_weight: [f64; 2],
@@ -315,6 +315,7 @@ pub struct LineMpcSettings {
     /// QP tolerance. Default 1e-7.
     pub tolerance: f64,
     /// Order of the prediction model (balanced truncation; `None`: every state of the balanced realization).
+    /// Default 12 (the 13th Hankel singular value is 2e-5 of the first).
     pub model_order: Option<usize>,
 }
 
@@ -323,14 +324,14 @@ impl Default for LineMpcSettings {
         LineMpcSettings {
             prediction_horizon: 30,
             control_horizon: 4,
-            output_weight: [1.0, 1.0],
+            output_weight: [10.0, 1.0],
             input_rate_weight: [1e-3, 1e-9],
             input_weight: [0.0, 0.0],
             disturbance_model: MpcDisturbanceModel::Input,
             estimator_disturbance_variance: 1.0,
             estimator_measurement_variance: 1e-4,
             tolerance: 1e-7,
-            model_order: None,
+            model_order: Some(12),
         }
     }
 }
@@ -384,6 +385,18 @@ impl LineControlConfig {
         Ok(c)
     }
 
+    /// The defaults, or a TOML file over them ([`LineControlConfig::from_toml`]).
+    pub fn load(path: Option<&std::path::Path>) -> Result<Self> {
+        match path {
+            None => Ok(Self::default()),
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| input_error(format!("cannot read config {}: {e}", p.display())))?;
+                Self::from_toml(&text, &p.display().to_string())
+            }
+        }
+    }
+
     /// Checks every value ([`InputError`] naming the field).
     pub fn validate(&self) -> Result<()> {
         let s = &self.scenario;
@@ -404,8 +417,14 @@ impl LineControlConfig {
             ("limits.t_gap_max_above_nominal_k", l.t_gap_max_above_nominal_k),
             ("pid.pressure_ti_s", self.pid.pressure_ti_s),
             ("pid.temperature_ti_s", self.pid.temperature_ti_s),
-            ("mpc.estimator_disturbance_variance", self.mpc.estimator_disturbance_variance),
-            ("mpc.estimator_measurement_variance", self.mpc.estimator_measurement_variance),
+            (
+                "mpc.estimator_disturbance_variance",
+                self.mpc.estimator_disturbance_variance,
+            ),
+            (
+                "mpc.estimator_measurement_variance",
+                self.mpc.estimator_measurement_variance,
+            ),
             ("mpc.tolerance", self.mpc.tolerance),
         ] {
             positive(f, v)?;
@@ -437,7 +456,10 @@ impl LineControlConfig {
                 }
             }
         }
-        for (f, v) in [("pid.pressure_kp", self.pid.pressure_kp), ("pid.temperature_kp", self.pid.temperature_kp)] {
+        for (f, v) in [
+            ("pid.pressure_kp", self.pid.pressure_kp),
+            ("pid.temperature_kp", self.pid.temperature_kp),
+        ] {
             if !v.is_finite() {
                 return Err(input_error(format!("{f} = {v}: must be finite")));
             }
@@ -528,13 +550,8 @@ pub fn design_model(line: &DynamicLine) -> Result<LineDesignModel> {
         .nominal_steady_state()
         .context("the dynamic line's nominal operating point could not be solved")?
         .clone();
-    let lin = linearize_dynamic(
-        line,
-        SteadyTarget::Voltage(nom.inputs[0]),
-        nom.inputs[1],
-        nom.inputs[2],
-    )
-    .context("linearizing the line at its nominal point")?;
+    let lin = linearize_dynamic(line, SteadyTarget::Voltage(nom.inputs[0]), nom.inputs[1], nom.inputs[2])
+        .context("linearizing the line at its nominal point")?;
     let pos = |name: &str| {
         lin.outputs
             .iter()
@@ -1012,7 +1029,11 @@ fn output_figures(
     let r: Vec<f64> = res.r[i].iter().map(|v| v * scale).collect();
     let e: Vec<f64> = r.iter().zip(&y).map(|(a, b)| a - b).collect();
     let iae = iae(&res.t, &e)?;
-    let ke = res.t.iter().position(|&t| t >= te - 1e-9).unwrap_or(n.saturating_sub(1));
+    let ke = res
+        .t
+        .iter()
+        .position(|&t| t >= te - 1e-9)
+        .unwrap_or(n.saturating_sub(1));
     let max_deviation = e[ke..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let rf = r[n - 1];
     let final_error_pct = 100.0 * e[n - 1].abs() / rf.abs();
@@ -1126,7 +1147,11 @@ impl LineControlRun {
             100.0 * self.saturation_fraction
         );
         if let (Some(mx), Some(mn)) = (self.max_solve_time_s, self.mean_solve_time_s) {
-            s += &format!("  QP time per sample: mean {:.3} ms, max {:.3} ms\n", mn * 1e3, mx * 1e3);
+            s += &format!(
+                "  QP time per sample: mean {:.3} ms, max {:.3} ms\n",
+                mn * 1e3,
+                mx * 1e3
+            );
         }
         s
     }

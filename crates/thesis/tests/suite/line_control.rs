@@ -1,5 +1,10 @@
 //! Pressure and temperature together on the dynamic line (issue 15): the closed loops of
 //! `cefas_thesis::study::line_control` with the decentralized PID, the MIMO LQG and the MPC.
+//!
+//! The full matrix (3 controllers x 5 scenarios, about 40 s in the test profile) with the trajectories
+//! printed: `LC_S=pressure-step,temperature-step,thickness-step,friction-step,speed-ramp cargo test --workspace
+//! --test suite line_control::explore -- --ignored --nocapture` (`LC_C=mpc` for one controller, `LC_CFG=FILE`
+//! for a TOML over the defaults).
 
 use cefas_plant::dynamic::params::DynamicLineParams;
 use cefas_thesis::study::line_control::{
@@ -13,7 +18,131 @@ fn run(c: LineController, s: LineScenario, cfg: &LineControlConfig) -> LineContr
 }
 
 #[test]
-#[ignore = "exploration"]
+fn mpc_settles_the_pressure_step_with_the_temperature_held_and_no_limit_exceeded() {
+    let cfg = LineControlConfig::default();
+    let runs: Vec<LineControlRun> = LineController::ALL
+        .iter()
+        .map(|&c| run(c, LineScenario::PressureStep, &cfg))
+        .collect();
+    let mpc = &runs[2];
+    let (p, t) = (&mpc.outputs.pressure_pa, &mpc.outputs.t_gap_k);
+    // measured 3.47 s; under 1 s is out of reach on this line: at the 10 V limit the pressure needs 2.4 s to
+    // rise by 10 % (open_loop_full_voltage below, docs/validation.md issue 15)
+    let ts = p.settling_time_s.expect("the MPC settles the pressure step");
+    assert!(ts < 4.0, "MPC pressure settling {ts} s");
+    assert!(
+        t.max_deviation < 5.0,
+        "gap temperature {} K from its reference",
+        t.max_deviation
+    );
+    assert!(p.final_error_pct < 0.1 && t.final_error_pct < 0.1, "{p:?} {t:?}");
+    assert_eq!(mpc.constraint_violations, 0);
+    assert_eq!(mpc.constraints.t_gap_soft_limit, 0);
+    let solver = mpc.solver.unwrap();
+    assert_eq!(solver.held, 0, "{solver:?}");
+    assert!(mpc.max_solve_time_s.unwrap() > 0.0 && mpc.mean_solve_time_s.unwrap() > 0.0);
+    // the PID and the LQG run the same scenario; the trajectories hold every input and output with the limits
+    for r in &runs {
+        assert!(!r.terminated, "{}", r.controller);
+        assert_eq!(r.trajectory.inputs.len(), 3);
+        assert_eq!(r.trajectory.outputs.len(), 2);
+        assert_eq!(r.trajectory.inputs[0].max, Some(10.0));
+        assert!(r.trajectory.outputs[1].max.is_some());
+        assert_eq!(r.trajectory.t.len(), 301);
+    }
+    assert!(runs[0].max_solve_time_s.is_none() && runs[1].solver.is_none());
+    // the MPC's IAE on the temperature is the smallest (measured 5.4 K s against 19 and 32)
+    assert!(t.iae < runs[0].outputs.t_gap_k.iae && t.iae < runs[1].outputs.t_gap_k.iae);
+}
+
+#[test]
+fn both_outputs_return_to_their_references_after_an_entry_thickness_step() {
+    let cfg = LineControlConfig::default();
+    for c in [LineController::Mpc, LineController::Lqg] {
+        let r = run(c, LineScenario::ThicknessStep, &cfg);
+        let (p, t) = (&r.outputs.pressure_pa, &r.outputs.t_gap_k);
+        assert!(
+            p.final_error_pct < 0.1,
+            "{}: pressure {:.4} %",
+            r.controller,
+            p.final_error_pct
+        );
+        assert!(
+            t.final_error_pct < 0.1,
+            "{}: temperature {:.4} %",
+            r.controller,
+            t.final_error_pct
+        );
+        // the disturbance did move them (it reaches the gap after the heated line's transit)
+        assert!(p.max_deviation > 1e5 && t.max_deviation > 1.0, "{p:?} {t:?}");
+        if c == LineController::Mpc {
+            assert_eq!(r.constraint_violations, 0);
+        }
+    }
+}
+
+#[test]
+fn the_configuration_is_checked_by_name() {
+    let e = LineControlConfig::from_toml(
+        "[mpc]
+horizon = 3
+",
+        "t.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("horizon"), "{e}");
+    let e = LineControlConfig::from_toml(
+        "[limits]
+voltage_rate_v_per_s = -1.0
+",
+        "t.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("limits.voltage_rate_v_per_s"), "{e}");
+    let e = LineControlConfig::from_toml(
+        "[mpc]
+control_horizon = 99
+",
+        "t.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("mpc.control_horizon"), "{e}");
+    let e = LineControlConfig::from_toml(
+        "[limits]
+voltage_v = [6.0, 9.0]
+",
+        "t.toml",
+    )
+    .unwrap();
+    let err = run_line_control(
+        DynamicLineParams::default(),
+        &e,
+        LineController::Pid,
+        LineScenario::PressureStep,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("limits.voltage_v"), "{err}");
+    assert!(LineController::parse("hinf").is_err() && LineScenario::parse("bump").is_err());
+    let ok = LineControlConfig::from_toml(
+        "ts_s = 0.01
+[mpc]
+prediction_horizon = 40
+",
+        "t.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        (ok.ts_s, ok.mpc.prediction_horizon, ok.mpc.control_horizon),
+        (0.01, 40, 4)
+    );
+}
+
+#[test]
+#[ignore = "measurement: the fastest pressure rise at the voltage limit, printed"]
 fn open_loop_full_voltage() {
     use cefas_lti::Plant;
     let mut line = cefas_plant::DynamicLine::new(DynamicLineParams::default()).unwrap();
@@ -26,29 +155,49 @@ fn open_loop_full_voltage() {
         let p0 = y[1];
         println!("V = {v}: p0 {p0}, u0 {:?}", nom.inputs);
         for k in 0..300 {
-            line.step(&[if k < 50 { nom.inputs[0] } else { v }, nom.inputs[1], nom.inputs[2]], 0.02).unwrap();
+            line.step(
+                &[if k < 50 { nom.inputs[0] } else { v }, nom.inputs[1], nom.inputs[2]],
+                0.02,
+            )
+            .unwrap();
             line.output(&mut y);
-            if k % 10 == 0 { println!("{:5.2} p/p0 {:.4} T {:.2}", (k + 1) as f64 * 0.02, y[1] / p0, y[2]); }
+            if k % 10 == 0 {
+                println!("{:5.2} p/p0 {:.4} T {:.2}", (k + 1) as f64 * 0.02, y[1] / p0, y[2]);
+            }
         }
     }
 }
 
 #[test]
-#[ignore = "exploration"]
+#[ignore = "the full matrix, printed (module documentation)"]
 fn explore() {
     let mut cfg = LineControlConfig::default();
     if let Ok(t) = std::env::var("LC_CFG") {
         cfg = LineControlConfig::from_toml(&std::fs::read_to_string(t).unwrap(), "env").unwrap();
     }
-    let cs: Vec<LineController> = std::env::var("LC_C").map_or(LineController::ALL.to_vec(), |s| s.split(',').map(|x| LineController::parse(x).unwrap()).collect());
-    let ss: Vec<LineScenario> = std::env::var("LC_S").map_or(vec![LineScenario::PressureStep], |s| s.split(',').map(|x| LineScenario::parse(x).unwrap()).collect());
+    let cs: Vec<LineController> = std::env::var("LC_C").map_or(LineController::ALL.to_vec(), |s| {
+        s.split(',').map(|x| LineController::parse(x).unwrap()).collect()
+    });
+    let ss: Vec<LineScenario> = std::env::var("LC_S").map_or(vec![LineScenario::PressureStep], |s| {
+        s.split(',').map(|x| LineScenario::parse(x).unwrap()).collect()
+    });
     for s in ss {
         for &c in &cs {
             let r = run(c, s, &cfg);
             let tr = &r.trajectory;
             let n = tr.t.len();
             for k in (0..n).step_by((n / 40).max(1)) {
-                println!("{:7.2} V {:7.3} w {:6.3} P {:9.1} | p {:9.4} ({:9.4}) T {:8.2} ({:8.2})", tr.t[k], tr.inputs[0].values[k], tr.inputs[1].values[k], tr.inputs[2].values[k], tr.outputs[0].values[k]*1e-6, tr.outputs[0].reference.as_ref().unwrap()[k]*1e-6, tr.outputs[1].values[k], tr.outputs[1].reference.as_ref().unwrap()[k]);
+                println!(
+                    "{:7.2} V {:7.3} w {:6.3} P {:9.1} | p {:9.4} ({:9.4}) T {:8.2} ({:8.2})",
+                    tr.t[k],
+                    tr.inputs[0].values[k],
+                    tr.inputs[1].values[k],
+                    tr.inputs[2].values[k],
+                    tr.outputs[0].values[k] * 1e-6,
+                    tr.outputs[0].reference.as_ref().unwrap()[k] * 1e-6,
+                    tr.outputs[1].values[k],
+                    tr.outputs[1].reference.as_ref().unwrap()[k]
+                );
             }
         }
     }

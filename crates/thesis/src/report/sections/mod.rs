@@ -4,6 +4,7 @@
 pub mod control;
 pub mod dynamic_line;
 pub mod identification;
+pub mod line_control;
 pub mod models;
 pub mod rl_plants;
 pub mod thesis_review;

@@ -1,0 +1,49 @@
+//! `cefas control line --controller pid|lqg|mpc --scenario NAME [--config FILE] [--json]`: a closed loop on the
+//! dynamic line (`cefas_thesis::study::line_control`); `--config` is a TOML file over the study's settings.
+
+use anyhow::Result;
+use cefas_plant::dynamic::params::DynamicLineParams;
+use cefas_thesis::study::line_control::{run_line_control, LineControlConfig, LineController, LineScenario};
+
+use crate::common::{out_str, print_json, CommonArgs};
+
+/// Arguments of `cefas control`.
+#[derive(Debug, clap::Args)]
+pub struct ControlArgs {
+    #[command(subcommand)]
+    what: ControlWhat,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum ControlWhat {
+    /// Pressure and gap temperature together on the dynamic line: PID + decoupler, MIMO LQG or MPC.
+    Line(ControlLineArgs),
+}
+
+/// Arguments of `cefas control line`.
+#[derive(Debug, clap::Args)]
+pub struct ControlLineArgs {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// pid, lqg or mpc.
+    #[arg(long)]
+    controller: String,
+    /// pressure-step, temperature-step, thickness-step, friction-step or speed-ramp.
+    #[arg(long)]
+    scenario: String,
+}
+
+/// Runs `cefas control line`; the JSON is the run without its trajectories.
+pub fn run(args: ControlArgs) -> Result<()> {
+    let ControlWhat::Line(a) = args.what;
+    let (c, s) = (LineController::parse(&a.controller)?, LineScenario::parse(&a.scenario)?);
+    let cfg = LineControlConfig::load(a.common.config.as_deref())?;
+    let r = run_line_control(DynamicLineParams::default(), &cfg, c, s)?;
+    let mut v = serde_json::to_value(&r)?;
+    v.as_object_mut().map(|o| o.remove("trajectory"));
+    match a.common.json {
+        true => print_json(&v),
+        false => out_str(&r.text()),
+    }
+    Ok(())
+}

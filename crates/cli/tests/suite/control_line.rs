@@ -1,0 +1,106 @@
+//! `cefas control line` end to end (issue 15): the JSON fields of a closed loop on the dynamic line, and
+//! refused inputs naming what is wrong.
+
+use std::process::Command;
+
+use serde_json::Value;
+
+fn cefas(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cefas"))
+        .args(args)
+        .output()
+        .expect("run cefas");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn control_line_prints_the_issue_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("short.toml");
+    // a short run keeps the test fast (the figures are the library's, checked in cefas-thesis)
+    std::fs::write(&cfg, "[scenario]\npressure_step_duration_s = 2.0\n").unwrap();
+    let cfg = cfg.to_str().unwrap();
+    for controller in ["mpc", "lqg"] {
+        let args = [
+            "control",
+            "line",
+            "--controller",
+            controller,
+            "--scenario",
+            "pressure-step",
+            "--config",
+            cfg,
+            "--json",
+        ];
+        let (code, out, err) = cefas(&args);
+        assert_eq!(code, 0, "{err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        for o in ["pressure_pa", "t_gap_k"] {
+            for f in [
+                "settling_time_s",
+                "overshoot_pct",
+                "iae",
+                "max_deviation",
+                "final_error_pct",
+            ] {
+                assert!(
+                    v["outputs"][o].get(f).is_some(),
+                    "{controller}: outputs.{o}.{f} missing: {out}"
+                );
+            }
+            assert!(v["outputs"][o]["iae"].as_f64().unwrap() > 0.0);
+        }
+        for f in ["constraint_violations", "max_solve_time_s", "mean_solve_time_s"] {
+            assert!(v.get(f).is_some(), "{controller}: {f} missing");
+        }
+        assert_eq!(v["constraint_violations"].as_u64(), Some(0), "{controller}");
+        assert_eq!(v["max_solve_time_s"].is_f64(), controller == "mpc", "{controller}");
+        assert!(v.get("trajectory").is_none());
+    }
+    let (code, text, _) = cefas(&[
+        "control",
+        "line",
+        "--controller",
+        "pid",
+        "--scenario",
+        "pressure-step",
+        "--config",
+        cfg,
+    ]);
+    assert_eq!(code, 0);
+    assert!(
+        text.contains("pressure") && text.contains("hard-limit violations"),
+        "{text}"
+    );
+}
+
+#[test]
+fn control_line_refuses_bad_names_and_keys() {
+    let (code, _, err) = cefas(&["control", "line", "--controller", "hinf", "--scenario", "pressure-step"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--controller hinf"), "{err}");
+    let (code, _, err) = cefas(&["control", "line", "--controller", "mpc", "--scenario", "bump"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("speed-ramp"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("bad.toml");
+    for (text, key) in [("[mpc]\nhorizon = 3\n", "horizon"), ("ts_s = -1\n", "ts_s")] {
+        std::fs::write(&cfg, text).unwrap();
+        let (code, _, err) = cefas(&[
+            "control",
+            "line",
+            "--controller",
+            "mpc",
+            "--scenario",
+            "pressure-step",
+            "--config",
+            cfg.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(key), "{err}");
+    }
+}
