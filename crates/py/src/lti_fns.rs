@@ -367,29 +367,40 @@ fn divergence(d: &Option<time::Divergence>) -> Option<String> {
 }
 
 /// Unit step response of every input channel, exact at the samples (`cefas_lti::response::time::step`):
-/// `(t, y[output, input, k], x or None, divergence message or None)`.
+/// `(t, y[output, input, k], x or None, divergence message or None)`; `squeeze`: `y` 1-D for a SISO model.
 #[pyfunction]
-#[pyo3(signature = (sys, t, return_x=false))]
+#[pyo3(signature = (sys, t, return_x=false, squeeze=false))]
 pub fn step<'py>(
     py: Python<'py>,
     sys: Sys<'_>,
     t: PyReadonlyArray1<'_, f64>,
     return_x: bool,
+    squeeze: bool,
 ) -> PyRes<(
     Bound<'py, PyAny>,
     Bound<'py, PyAny>,
     Option<Bound<'py, PyAny>>,
     Option<String>,
 )> {
-    let s = sys.ss()?;
-    let t = vec_in(&t);
-    let r = py.detach(|| time::step(&s, &t, return_x))?;
-    Ok((
-        vec_out(py, r.t).into_any(),
-        cube_out(py, &r.y).into_any(),
-        r.x.as_ref().map(|x| cube_out(py, x).into_any()),
-        divergence(&r.divergence),
-    ))
+    let s = sys.ss_ref()?;
+    let owned;
+    let tv: &[f64] = match t.as_slice() {
+        Ok(x) => x,
+        Err(_) => {
+            owned = vec_in(&t);
+            &owned
+        }
+    };
+    let r = py.detach(|| time::step(&s, tv, return_x))?;
+    let div = divergence(&r.divergence);
+    let x = r.x.as_ref().map(|x| cube_out(py, x).into_any());
+    let y = if squeeze && r.y.len() == 1 && r.y[0].len() == 1 {
+        let mut y = r.y;
+        vec_out(py, y.pop().and_then(|mut row| row.pop()).unwrap_or_default()).into_any()
+    } else {
+        cube_out(py, &r.y).into_any()
+    };
+    Ok((vec_out(py, r.t).into_any(), y, x, div))
 }
 
 /// Unit impulse response (`cefas_lti::response::time::impulse`), as [`step`].

@@ -27,6 +27,13 @@ impl PyLti {
     pub fn ss(&self) -> PyRes<Ss> {
         Ok(self.model.to_ss()?)
     }
+    /// As state space, borrowed when the model is one (no copy on the per-call path of the responses).
+    pub fn ss_ref(&self) -> PyRes<std::borrow::Cow<'_, Ss>> {
+        Ok(match &self.model {
+            Model::Ss(s) => std::borrow::Cow::Borrowed(s),
+            m => std::borrow::Cow::Owned(m.to_ss()?),
+        })
+    }
     /// As a SISO transfer function.
     pub fn tf(&self) -> PyRes<Tf> {
         Ok(self.model.to_tf()?)
