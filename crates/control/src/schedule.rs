@@ -7,8 +7,8 @@
 //!   run with sub-steps sees an event at the first sub-step starting at or after its time; a reset replays the
 //!   schedule from the start.
 //! - [`DeviationController`]: runs a controller designed on a linearization in deviation variables,
-//!   `δy = y - y₀`, `δr = r - y₀`, `u = u₀ + δu` (and the applied input reported back as `u_a - u₀`), for
-//!   controllers that carry no operating point of their own ([`crate::mpc::Mpc`],
+//!   `δy = y - y₀`, `δr = r - y₀`, `u = u₀ + g ⊙ δu` (the applied input reported back as
+//!   `(u_a - u₀) / g`), for controllers that carry no operating point of their own ([`crate::mpc::Mpc`],
 //!   [`crate::decouple::DecentralizedPid`]).
 //!
 //! Neither allocates per sample.
@@ -174,6 +174,7 @@ pub struct DeviationController<C> {
     dr: Vec<f64>,
     dy: Vec<f64>,
     du: Vec<f64>,
+    gain: Vec<f64>,
 }
 
 impl<C: Controller> DeviationController<C> {
@@ -200,7 +201,29 @@ impl<C: Controller> DeviationController<C> {
             dr: vec![0.0; ny],
             dy: vec![0.0; ny],
             du: vec![0.0; nu],
+            gain: vec![1.0; nu],
         })
+    }
+
+    /// Scales the inner controller's controls: `u = u₀ + g ⊙ δu` (e.g. 1e3 for a controller designed with a
+    /// heating power in kW on a plant taking W); the applied input is reported back as `(u_a - u₀) / g`.
+    pub fn with_input_gain(mut self, g: Vec<f64>) -> Result<Self> {
+        if g.len() != self.u0.len() {
+            return Err(ControlError::DimensionMismatch {
+                what: "input gain".into(),
+                expected: self.u0.len(),
+                found: g.len(),
+            });
+        }
+        if let Some((i, x)) = g.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x != 0.0)) {
+            return Err(ControlError::invalid(
+                format!("input_gain[{i}]"),
+                x,
+                "must be finite and nonzero",
+            ));
+        }
+        self.gain = g;
+        Ok(self)
     }
 
     /// The wrapped controller.
@@ -230,12 +253,12 @@ impl<C: Controller> Controller for DeviationController<C> {
         }
         self.inner.update(t, &self.dr, &self.dy, &mut self.du);
         for (j, uj) in u.iter_mut().enumerate().take(self.u0.len()) {
-            *uj = self.u0[j] + self.du[j];
+            *uj = self.u0[j] + self.gain[j] * self.du[j];
         }
     }
     fn applied(&mut self, u_applied: &[f64]) {
         for (j, d) in self.du.iter_mut().enumerate() {
-            *d = u_applied.get(j).copied().unwrap_or(self.u0[j]) - self.u0[j];
+            *d = (u_applied.get(j).copied().unwrap_or(self.u0[j]) - self.u0[j]) / self.gain[j];
         }
         self.inner.applied(&self.du);
     }

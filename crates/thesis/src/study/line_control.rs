@@ -300,7 +300,7 @@ pub struct LineMpcSettings {
     pub prediction_horizon: usize,
     /// Control horizon (samples). Default 4.
     pub control_horizon: usize,
-    /// Output weights, times `1/Δp²` and `1/ΔT²` (`ΔT` = 5 K). Default `[10, 1]`.
+    /// Output weights, times `1/Δp²` and `1/ΔT²` (`ΔT` = 5 K). Default `[10, 4]`.
     pub output_weight: [f64; 2],
     /// Input-rate weights (per V², per W² per sample). Default `[1e-3, 1e-9]`.
     pub input_rate_weight: [f64; 2],
@@ -324,7 +324,7 @@ impl Default for LineMpcSettings {
         LineMpcSettings {
             prediction_horizon: 30,
             control_horizon: 4,
-            output_weight: [10.0, 1.0],
+            output_weight: [10.0, 4.0],
             input_rate_weight: [1e-3, 1e-9],
             input_weight: [0.0, 0.0],
             disturbance_model: MpcDisturbanceModel::Input,
@@ -812,13 +812,28 @@ fn lqg_controller(cfg: &LineControlConfig, m: &LineDesignModel) -> Result<MimoLq
     )?)
 }
 
-/// The MPC's prediction model: the balanced realization of the 2x2 linearization (the line's states mix
-/// metres, kelvin and densities; in balanced coordinates the prediction and target matrices are well
-/// conditioned), truncated to [`LineMpcSettings::model_order`] states when given.
+/// The MPC sees the heating in thousands of the line's unit (kW or kA): its estimator's disturbance
+/// variance is one number for every channel ([`MpcParams::estimator_disturbance_variance`]), and in W the
+/// heating's input disturbance moved by about 1 W per sample (the temperature then crept to its reference over
+/// hours: measured 2 % off 300 s after the temperature step).
+pub const MPC_HEATING_SCALE: f64 = 1e3;
+
+/// The MPC's prediction model (heating input in units of [`MPC_HEATING_SCALE`]): the balanced realization of
+/// the 2x2 linearization (the line's states mix metres, kelvin and densities; in balanced coordinates the
+/// prediction and target matrices are well conditioned, where the raw model's target matrix had a reciprocal
+/// condition of 4e-23), truncated to [`LineMpcSettings::model_order`] states when given.
 pub fn mpc_model(cfg: &LineControlConfig, m: &LineDesignModel) -> Result<Ss> {
-    let bal = cefas_lti::analysis::balreal(&m.ss).context("balanced realization of the MPC's model")?;
+    let (b, d) = (m.ss.b(), m.ss.d());
+    let g = [1.0, MPC_HEATING_SCALE];
+    let sys = Ss::new(
+        m.ss.a().clone(),
+        Mat::from_fn(b.nrows(), 2, |i, j| g[j] * b[(i, j)]),
+        m.ss.c().clone(),
+        Mat::from_fn(2, 2, |i, j| g[j] * d[(i, j)]),
+    )?;
+    let bal = cefas_lti::analysis::balreal(&sys).context("balanced realization of the MPC's model")?;
     match cfg.mpc.model_order {
-        Some(k) if k < bal.sys.n_states() => Ok(cefas_lti::analysis::balred(&m.ss, k)
+        Some(k) if k < bal.sys.n_states() => Ok(cefas_lti::analysis::balred(&sys, k)
             .context("balanced truncation of the MPC's model")?
             .sys),
         _ => Ok(bal.sys),
@@ -830,17 +845,18 @@ pub fn line_mpc_params(cfg: &LineControlConfig, m: &LineDesignModel, lim: &Resol
     let (dp, dt) = norms(cfg, m);
     let c = &cfg.mpc;
     let (v0, h0) = (m.u_nominal[0], m.u_nominal[2]);
+    let (hs, hs2) = (MPC_HEATING_SCALE, MPC_HEATING_SCALE * MPC_HEATING_SCALE);
     MpcParams {
         ts: Some(cfg.ts_s),
         prediction_horizon: c.prediction_horizon,
         control_horizon: c.control_horizon,
         output_weight: vec![c.output_weight[0] / (dp * dp), c.output_weight[1] / (dt * dt)],
-        input_weight: c.input_weight.to_vec(),
-        input_rate_weight: c.input_rate_weight.to_vec(),
-        u_min: vec![lim.voltage[0] - v0, lim.heating[0] - h0],
-        u_max: vec![lim.voltage[1] - v0, lim.heating[1] - h0],
-        du_min: lim.rate_per_s.iter().map(|r| -r * cfg.ts_s).collect(),
-        du_max: lim.rate_per_s.iter().map(|r| r * cfg.ts_s).collect(),
+        input_weight: vec![c.input_weight[0], c.input_weight[1] * hs2],
+        input_rate_weight: vec![c.input_rate_weight[0], c.input_rate_weight[1] * hs2],
+        u_min: vec![lim.voltage[0] - v0, (lim.heating[0] - h0) / hs],
+        u_max: vec![lim.voltage[1] - v0, (lim.heating[1] - h0) / hs],
+        du_min: vec![-lim.rate_per_s[0] * cfg.ts_s, -lim.rate_per_s[1] * cfg.ts_s / hs],
+        du_max: vec![lim.rate_per_s[0] * cfg.ts_s, lim.rate_per_s[1] * cfg.ts_s / hs],
         y_max: vec![f64::INFINITY, lim.t_gap_max_k - m.y_nominal[1]],
         disturbance_model: c.disturbance_model.clone(),
         estimator_disturbance_variance: c.estimator_disturbance_variance,
@@ -938,7 +954,8 @@ pub fn run_line_control(
         LineController::Mpc => {
             let model = mpc_model(cfg, &m)?;
             let mpc = Mpc::new(&model, &line_mpc_params(cfg, &m, &lim)).context("designing the MPC")?;
-            let ctrl = DeviationController::new(mpc, vec![m.u_nominal[0], m.u_nominal[2]], m.y_nominal.to_vec())?;
+            let ctrl = DeviationController::new(mpc, vec![m.u_nominal[0], m.u_nominal[2]], m.y_nominal.to_vec())?
+                .with_input_gain(vec![1.0, MPC_HEATING_SCALE])?;
             let mut c = MpcLogged { ctrl, log: vec![] };
             let r = simulate(&mut plant, &mut c, &refs, &opts, &mut rng)?;
             (r, c.log)
@@ -1139,7 +1156,8 @@ impl LineControlRun {
         s += &o("pressure", &self.outputs.pressure_pa, "Pa");
         s += &o("gap temperature", &self.outputs.t_gap_k, "K");
         s += &format!(
-            "  hard-limit violations {} (range {}, rate {}), gap temperature above its soft limit: {} samples, saturated {:.1} %\n",
+            "  hard-limit violations {} (range {}, rate {}), gap temperature above its soft limit: {} samples, \
+             saturated {:.1} %\n",
             self.constraint_violations,
             self.constraints.input_range,
             self.constraints.input_rate,

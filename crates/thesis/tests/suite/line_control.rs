@@ -26,8 +26,8 @@ fn mpc_settles_the_pressure_step_with_the_temperature_held_and_no_limit_exceeded
         .collect();
     let mpc = &runs[2];
     let (p, t) = (&mpc.outputs.pressure_pa, &mpc.outputs.t_gap_k);
-    // measured 3.47 s; under 1 s is out of reach on this line: at the 10 V limit the pressure needs 2.4 s to
-    // rise by 10 % (open_loop_full_voltage below, docs/validation.md issue 15)
+    // measured 3.41 s (temperature within 1.36 K); under 1 s is out of reach on this line: at the 10 V limit
+    // the pressure needs 2.4 s to rise by 10 % (open_loop_full_voltage below, docs/validation.md issue 15)
     let ts = p.settling_time_s.expect("the MPC settles the pressure step");
     assert!(ts < 4.0, "MPC pressure settling {ts} s");
     assert!(
@@ -51,7 +51,7 @@ fn mpc_settles_the_pressure_step_with_the_temperature_held_and_no_limit_exceeded
         assert_eq!(r.trajectory.t.len(), 301);
     }
     assert!(runs[0].max_solve_time_s.is_none() && runs[1].solver.is_none());
-    // the MPC's IAE on the temperature is the smallest (measured 5.4 K s against 19 and 32)
+    // the MPC's IAE on the temperature is the smallest (measured 2.3 K s against 19 (LQG) and 32 (PID))
     assert!(t.iae < runs[0].outputs.t_gap_k.iae && t.iae < runs[1].outputs.t_gap_k.iae);
 }
 
