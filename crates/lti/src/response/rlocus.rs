@@ -182,8 +182,9 @@ pub fn rlocus(l: &Tf) -> Result<RootLocus> {
     if kref.is_empty() {
         kref.push(1.0);
     }
-    let kmin = kref.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-4;
-    let kmax = kref.iter().cloned().fold(0.0, f64::max) * 1e4;
+    // Within the finite range (a high-degree denominator makes |D(j wn)| overflow near 1e308).
+    let kmin = (kref.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-4).clamp(1e-300, 1e299);
+    let kmax = (kref.iter().cloned().fold(0.0, f64::max) * 1e4).clamp(kmin * 10.0, 1e300);
     let (lo, hi) = (kmin.log10(), kmax.log10());
     let nbase = 60;
     let mut gains: Vec<f64> = vec![0.0];
@@ -193,7 +194,8 @@ pub fn rlocus(l: &Tf) -> Result<RootLocus> {
     for (k, _) in &breakaway {
         gains.push(*k);
     }
-    gains.sort_by(|a, b| a.partial_cmp(b).expect("finite gains"));
+    gains.retain(|g| g.is_finite());
+    gains.sort_by(f64::total_cmp);
     gains.dedup();
     let scale = poles
         .iter()

@@ -112,3 +112,14 @@ fn biproper_loop_sends_a_root_to_infinity() {
     assert!(r[1][0].re.is_infinite());
     assert!(r[0][0].re.is_finite());
 }
+
+/// A loop whose reference gain `|D(j wn)/N(j wn)|` is finite but overflows when widened by 1e4 (1/(s + 1e102)^3;
+/// the degree-500 denominator of `scale::degree_500_transfer_function` did the same under `cefas plot rlocus`):
+/// the gain grid stays finite instead of panicking on a NaN gain in its sort.
+#[test]
+fn overflowing_reference_gains_do_not_panic() {
+    let l = cefas_lti::Tf::new(&[1.0], &[1.0, 3e102, 3e204, 1e306]).unwrap();
+    if let Ok(r) = cefas_lti::response::rlocus::rlocus(&l) {
+        assert!(r.gains.iter().all(|g| g.is_finite()));
+    }
+}
