@@ -186,3 +186,20 @@ def test_to_pandas():
     df = cefas.step_response(G1, np.linspace(0, 1, 5)).to_pandas()
     assert list(df.columns) == ["time", "y[0]"]
     assert isinstance(cefas.sweep(lambda p: {"x": p}, [1, 2]).to_pandas(), pd.DataFrame)
+
+
+def test_lines_and_their_failures():
+    s = cefas.plants.simulate("line", np.full(20, 0.5), 0.1, params={"actuator": {"load_mass_kg": 1500.0}})
+    assert s.output_names == ["mean_pressure"] and s.y.shape == (1, 21) and np.all(np.isfinite(s.y))
+    d = cefas.plants.simulate("dynamic_line", np.tile([[1.0], [10.0], [0.0]], (1, 5)), 0.1)
+    assert d.y.shape == (len(d.output_names), 6) and "roll_force" in d.output_names
+    # driven too far, the rolls refuse the bite: the plant's typed failure with its figures
+    with pytest.raises(cefas.PlantFailure) as e:
+        cefas.plants.simulate("line", np.full(50, 2.0), 0.1)
+    assert isinstance(e.value, cefas.PlantError) and "bite refused" in str(e.value)
+
+
+def test_report_into_a_folder(tmp_path):
+    r = cefas.reproduce(str(tmp_path / "report"), quick=True, only=["actuator"])
+    assert (tmp_path / "report" / "index.html").is_file()
+    assert [s["status"] for s in r.sections] == ["computed"] and not r.failed
