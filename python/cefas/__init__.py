@@ -774,4 +774,5 @@ def reproduce(out: str, scenario: Optional[str] = None, quick: bool = False,
     return ReportRun(index, [dict(s) for s in sections])
 
 
-__all__ = [n for n in dir() if not n.startswith("_")]
+__all__ = [n for n in dir() if not n.startswith("_") and n not in {
+    "np", "annotations", "Any", "Iterable", "List", "Optional", "Sequence", "Tuple", "Union", "results"}]
