@@ -12,8 +12,9 @@
 //! A checkpoint (every `checkpoint_every` episodes and at the end) holds the networks, their targets, Adam's
 //! moments, the replay buffer, the noise state, the episode log and the generator's seed, stream and word
 //! position. It is written to a temporary file and renamed over the previous one, so a run killed at any
-//! moment (Ctrl-C included) leaves the last complete checkpoint; [`Trainer::resume`] continues from it and
-//! reaches the same networks as an uninterrupted run.
+//! moment leaves the last complete checkpoint; [`Trainer::resume`] continues from it and reaches the same
+//! networks as an uninterrupted run. A stop request ([`Trainer::train_until`], the command line's Ctrl-C) ends the
+//! run after the episode in progress and writes the checkpoint there, also before the first periodic one.
 //!
 //! **Evaluation callback** (like Stable-Baselines3's `EvalCallback`): with `eval_every = K > 0` and an evaluator
 //! set ([`Trainer::set_evaluator`]), the deterministic policy is scored every `K` episodes and after the last one

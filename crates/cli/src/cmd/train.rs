@@ -14,8 +14,8 @@
 //! uninterrupted run, best policy included. `--resume` refuses `--config` (the run's configuration is its
 //! `config.json`, checked as `cefas evaluate` checks it) and an `--episodes` below the episodes already done.
 //! Sizes are bounded (`cefas_rl::limits`: steps per episode, widths, minibatch, buffer, episodes): beyond a
-//! limit the configuration is refused naming the field; training shows its progress and Ctrl-C leaves the last
-//! checkpoint.
+//! limit the configuration is refused naming the field; training shows its progress, and Ctrl-C ends it after the
+//! episode in progress with a checkpoint written there (exit code 1, the message names it).
 //!
 //! The TOML config overrides the plant's defaults key by key:
 //! ```toml
