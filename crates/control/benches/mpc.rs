@@ -11,7 +11,9 @@
 //! the cones, and each sample's `q`, `b`, the first move and the solve time), which `tools/peers/mpc_bench.py`
 //! solves again with the Python packages of Clarabel and OSQP.
 //!
-//! Run: `cargo bench -p cefas-control --bench mpc -- --warm-up-time 1 --measurement-time 3`.
+//! Run: `cargo bench -p cefas-control --bench mpc -- --warm-up-time 1 --measurement-time 3` (`CEFAS_MPC_TOL=1e-6`
+//! sets the QP tolerance; a criterion filter that matches nothing, e.g. `-- none`, prints the closed-loop
+//! figures only).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -65,8 +67,18 @@ fn params(nc: usize, form: MpcQpForm) -> MpcParams {
         du_min: vec![-0.2; 3],
         du_max: vec![0.2; 3],
         y_max: vec![1.2; 3],
+        tolerance: tolerance(),
         ..MpcParams::default()
     }
+}
+
+/// The QP tolerance: `CEFAS_MPC_TOL` (e.g. 1e-6, for the tolerance comparison in docs/benchmarks.md), else
+/// the default 1e-8.
+fn tolerance() -> f64 {
+    std::env::var("CEFAS_MPC_TOL")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(MpcParams::default().tolerance)
 }
 
 fn reference(k: usize) -> [f64; 3] {
