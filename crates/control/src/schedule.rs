@@ -152,7 +152,8 @@ impl<P: Plant> Plant for ScheduledPlant<P> {
             self.u_full[i] = u[j];
         }
         for (i, r) in &self.driven {
-            self.u_full[*i] = r.value(t);
+            // the same rounding allowance: the plant's clock sums the steps (10 x 0.1 s is 0.9999999999999999 s)
+            self.u_full[*i] = r.value(t + tol);
         }
         self.inner.step(&self.u_full, dt)
     }

@@ -12,4 +12,5 @@ mod mimo_line;
 mod mpc;
 mod pid;
 mod pidtune;
+mod schedule;
 mod sim;
