@@ -122,16 +122,24 @@ fn check_loop(l: &Tf) -> Result<()> {
 pub fn rlocus_at(l: &Tf, gains: &[f64]) -> Result<Vec<Vec<C64>>> {
     check_loop(l)?;
     crate::error::check_finite("gains", gains)?;
-    let mut out: Vec<Vec<C64>> = Vec::with_capacity(gains.len());
-    for &k in gains {
-        let r = closed_loop_roots(l.num(), l.den(), k)?;
+    let raw = gains
+        .iter()
+        .map(|&k| closed_loop_roots(l.num(), l.den(), k))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(match_branches(&raw))
+}
+
+/// Orders the roots of each gain (`raw[g]`, in any order) so that branch `b` is continuous in `g`.
+fn match_branches(raw: &[Vec<C64>]) -> Vec<Vec<C64>> {
+    let mut out: Vec<Vec<C64>> = Vec::with_capacity(raw.len());
+    for r in raw {
         let r = match out.last() {
-            Some(prev) => match_roots(prev, &r),
-            None => r,
+            Some(prev) => match_roots(prev, r),
+            None => r.clone(),
         };
         out.push(r);
     }
-    Ok(out)
+    out
 }
 
 /// Breakaway and break-in points: roots of `N' D - N D'` with real positive `k = -D/N`.
@@ -203,10 +211,15 @@ pub fn rlocus(l: &Tf) -> Result<RootLocus> {
         .map(|r| r.norm())
         .fold(0.0, f64::max)
         .max(1e-3);
-    // Adaptive refinement.
-    let mut roots = rlocus_at(l, &gains)?;
+    // Adaptive refinement: the roots of a gain are computed once (an O(n^3) eigenvalue problem each) and the
+    // branches re-matched over the whole sequence after every pass (O(n^2 log n) per gain).
+    let mut raw = gains
+        .iter()
+        .map(|&k| closed_loop_roots(l.num(), l.den(), k))
+        .collect::<Result<Vec<_>>>()?;
+    let mut roots = match_branches(&raw);
     for _pass in 0..12 {
-        let mut new_g = vec![gains[0]];
+        let (mut new_g, mut new_raw) = (vec![gains[0]], vec![raw[0].clone()]);
         let mut inserted = false;
         for i in 1..gains.len() {
             let moved = roots[i - 1]
@@ -226,13 +239,16 @@ pub fn rlocus(l: &Tf) -> Result<RootLocus> {
                 let mid = if a > 0.0 { (a * b).sqrt() } else { b * 1e-3 };
                 if mid > a && mid < b {
                     new_g.push(mid);
+                    new_raw.push(closed_loop_roots(l.num(), l.den(), mid)?);
                     inserted = true;
                 }
             }
             new_g.push(gains[i]);
+            new_raw.push(std::mem::take(&mut raw[i]));
         }
         gains = new_g;
-        roots = rlocus_at(l, &gains)?;
+        raw = new_raw;
+        roots = match_branches(&raw);
         if !inserted {
             break;
         }
