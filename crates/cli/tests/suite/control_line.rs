@@ -1,21 +1,9 @@
 //! `cefas control line` end to end (issue 15): the JSON fields of a closed loop on the dynamic line, and
 //! refused inputs naming what is wrong.
 
-use std::process::Command;
-
 use serde_json::Value;
 
-fn cefas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cefas"))
-        .args(args)
-        .output()
-        .expect("run cefas");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::run_cefas as cefas;
 
 #[test]
 fn control_line_prints_the_issue_fields() {

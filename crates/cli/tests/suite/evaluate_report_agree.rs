@@ -3,11 +3,8 @@
 //! references and seed (1e-9 relative).
 
 use std::collections::HashMap;
-use std::process::Command;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 /// Equal to 1e-9 relative; `cefas evaluate`'s JSON writes a non-finite figure as `null` (read here as NaN),
 /// which matches any non-finite value of the report's CSV (`inf`, `NaN`).

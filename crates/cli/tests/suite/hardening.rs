@@ -10,9 +10,7 @@ use std::process::{Command, Stdio};
 
 use serde_json::Value;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn run(args: &[&str]) -> (i32, String, String) {
     let o = cefas().args(args).output().unwrap();

@@ -2,13 +2,11 @@
 //! and 18), on the scipy-simulated data of tools/gen_mimo.py (crates/sysid/tests/data/mimo_sysid.json).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn fixture() -> Value {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../sysid/tests/data/mimo_sysid.json");

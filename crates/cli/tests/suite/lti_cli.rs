@@ -1,7 +1,6 @@
 //! `cefas lti analyze|step|impulse|bode` run as the built binary: JSON fields, CSV, input errors (exit 2).
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use serde_json::Value;
 
@@ -11,17 +10,7 @@ fn write(dir: &tempfile::TempDir, name: &str, body: &str) -> PathBuf {
     p
 }
 
-fn cefas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cefas"))
-        .args(args)
-        .output()
-        .expect("run cefas");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::run_cefas as cefas;
 
 fn json(s: &str) -> Value {
     serde_json::from_str(s).unwrap_or_else(|e| panic!("not JSON ({e}): {s}"))

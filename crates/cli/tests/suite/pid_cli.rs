@@ -1,12 +1,8 @@
 //! `cefas pid tune`, `cefas pid eval` and `cefas compare` end to end.
 
-use std::process::Command;
-
 use serde_json::Value;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn model(dir: &tempfile::TempDir, name: &str, num: &[f64], den: &[f64]) -> std::path::PathBuf {
     let p = dir.path().join(name);

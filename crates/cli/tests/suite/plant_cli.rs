@@ -1,20 +1,8 @@
 //! `cefas model` and `cefas simulate line` end to end.
 
-use std::process::Command;
-
 use serde_json::Value;
 
-fn cefas(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_cefas"))
-        .args(args)
-        .output()
-        .expect("run cefas");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::run_cefas as cefas;
 
 fn json(args: &[&str]) -> Value {
     let (code, out, err) = cefas(args);

@@ -1,11 +1,8 @@
 //! `cefas plot`: every kind writes a valid SVG with axes and data, and a PNG copy; bad inputs exit with code 2.
 
 use std::path::Path;
-use std::process::Command;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 /// Total number of points in the `<polyline>`s of an SVG (dashed lines are many short polylines).
 fn polyline_points(svg: &str) -> usize {

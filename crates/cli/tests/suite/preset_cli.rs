@@ -2,11 +2,7 @@
 //! coefficients to the printed digits (expected values: the thesis' printed eq. 5.1, committed in
 //! crates/plant/tests/data/thesis_as_run.json by tools/gen_thesis_as_run.py).
 
-use std::process::Command;
-
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn nums(v: &serde_json::Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()

@@ -3,14 +3,11 @@
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::process::Command;
 use std::sync::OnceLock;
 
 use cefas_lti::Tf;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 struct Run {
     dir: tempfile::TempDir,

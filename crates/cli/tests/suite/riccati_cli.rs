@@ -1,13 +1,9 @@
 //! `cefas riccati care|dare` and `cefas design lqr|lqe|lqg|lqi`: JSON output with the solution and its quality
 //! figures; bad fields and unsolvable problems exit with code 2 and name the field or the cause.
 
-use std::process::Command;
-
 use serde_json::Value;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn write(dir: &tempfile::TempDir, name: &str, body: &str) -> std::path::PathBuf {
     let p = dir.path().join(name);

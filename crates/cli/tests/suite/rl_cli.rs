@@ -1,11 +1,8 @@
 //! `cefas train`, `cefas evaluate` and `cefas bench rl` end to end (short runs).
 
 use std::path::Path;
-use std::process::Command;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn small_config(dir: &Path) -> std::path::PathBuf {
     let p = dir.join("small.toml");

@@ -1,11 +1,8 @@
 //! `cefas identify` and `cefas input` end to end.
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn cefas() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_cefas"))
-}
+use crate::cefas_command as cefas;
 
 fn hairdryer() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../sysid/tests/data/daisy_hairdryer.csv")
