@@ -32,9 +32,10 @@ def csc(d):
                          shape=(d["nrows"], d["ncols"]))
 
 
-def run_clarabel(doc, p, a, samples, nu):
+def clarabel_settings(doc, refine):
     tol = doc["tolerance"]
     st = clarabel.DefaultSettings()
+    st.iterative_refinement_enable = refine
     st.verbose = False
     st.presolve_enable = False
     st.input_sparse_dropzeros = False
@@ -45,6 +46,13 @@ def run_clarabel(doc, p, a, samples, nu):
     st.tol_feas = tol
     st.tol_ktratio = min(tol ** 0.5, 1e-6)
     st.max_threads = 1
+    return st
+
+
+def run_clarabel(doc, p, a, samples, nu):
+    """As cefas' Mpc does: without iterative refinement unless the sequence says so, and a sample that does not
+    end Solved solved again by a second solver set up with refinement."""
+    refine = doc.get("iterative_refinement", True)
     cones = []
     if doc["n_equalities"]:
         cones.append(clarabel.ZeroConeT(doc["n_equalities"]))
@@ -52,7 +60,8 @@ def run_clarabel(doc, p, a, samples, nu):
         cones.append(clarabel.NonnegativeConeT(doc["n_inequalities"]))
     q0 = np.array(samples[0]["q"])
     b0 = np.array(samples[0]["b"])
-    solver = clarabel.DefaultSolver(p, q0, a, b0, cones, st)
+    solver = clarabel.DefaultSolver(p, q0, a, b0, cones, clarabel_settings(doc, refine))
+    refined = None if refine else clarabel.DefaultSolver(p, q0, a, b0, cones, clarabel_settings(doc, True))
     times, errs, iters = [], [], []
     for s in samples:
         q = np.array(s["q"])
@@ -60,10 +69,15 @@ def run_clarabel(doc, p, a, samples, nu):
         t0 = time.perf_counter()
         solver.update(q=q, b=b)
         sol = solver.solve()
+        n_it = sol.iterations
+        if refined is not None and str(sol.status) != "Solved":
+            refined.update(q=q, b=b)
+            sol = refined.solve()
+            n_it += sol.iterations
         times.append(time.perf_counter() - t0)
         x = np.array(sol.x)
         errs.append(float(np.max(np.abs(x[:nu] - np.array(s["u0"])))))
-        iters.append(sol.iterations)
+        iters.append(n_it)
     return times, errs, iters
 
 

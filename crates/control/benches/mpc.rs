@@ -12,7 +12,7 @@
 //! solves again with the Python packages of Clarabel and OSQP.
 //!
 //! Run: `cargo bench -p cefas-control --bench mpc -- --warm-up-time 1 --measurement-time 3` (`CEFAS_MPC_TOL=1e-6`
-//! sets the QP tolerance; a criterion filter that matches nothing, e.g. `-- none`, prints the closed-loop
+//! sets the QP tolerance, `CEFAS_MPC_REFINE=1` refines every KKT solve; a criterion filter that matches nothing, e.g. `-- none`, prints the closed-loop
 //! figures only).
 
 use std::hint::black_box;
@@ -68,6 +68,7 @@ fn params(nc: usize, form: MpcQpForm) -> MpcParams {
         du_max: vec![0.2; 3],
         y_max: vec![1.2; 3],
         tolerance: tolerance(),
+        iterative_refinement: std::env::var("CEFAS_MPC_REFINE").is_ok_and(|v| v == "1"),
         ..MpcParams::default()
     }
 }
@@ -149,7 +150,7 @@ fn closed_loop_report(nc: usize, form: MpcQpForm) {
         .map(|p| format!("{p}.{form:?}.nc{nc}.json").to_lowercase());
     let mut seq = vec![];
     let mut times = vec![];
-    let (mut iters, mut iters_max, mut relaxed, mut not_solved) = (0u64, 0u32, 0usize, 0usize);
+    let (mut iters, mut iters_max, mut relaxed, mut not_solved, mut refined) = (0u64, 0u32, 0usize, 0usize, 0usize);
     let mut solve_max = 0.0f64;
     for rep in 0..3 {
         lp.reset();
@@ -162,6 +163,7 @@ fn closed_loop_report(nc: usize, form: MpcQpForm) {
             solve_max = solve_max.max(info.solve_time_s);
             relaxed += info.output_limits_relaxed as usize;
             not_solved += !info.status.is_solved() as usize;
+            refined += info.refined as usize;
             if rep == 0 && dump.is_some() {
                 let (q, b) = lp.mpc.qp_vectors();
                 seq.push(serde_json::json!({
@@ -179,7 +181,8 @@ fn closed_loop_report(nc: usize, form: MpcQpForm) {
     let p99 = sorted[(0.99 * n) as usize];
     println!(
         "mpc closed loop, Nc = {nc}, {form:?}: {} samples: update mean {:.1} us, p99 {:.1} us, worst {:.1} us (QP solve worst {:.1} us); \
-         iterations mean {:.1}, max {iters_max}; {relaxed} samples with a relaxed output limit, {not_solved} not solved",
+         iterations mean {:.1}, max {iters_max}; {relaxed} samples with a relaxed output limit, {not_solved} not solved, \
+         {refined} solved again with refinement",
         times.len(),
         1e6 * mean,
         1e6 * p99,
@@ -192,7 +195,7 @@ fn closed_loop_report(nc: usize, form: MpcQpForm) {
         let doc = serde_json::json!({
             "about": "QP sequence of one closed-loop run of crates/control/benches/mpc.rs",
             "n_equalities": qp.n_equalities, "n_inequalities": qp.n_inequalities,
-            "tolerance": p.tolerance, "max_iter": p.max_iter,
+            "tolerance": p.tolerance, "max_iter": p.max_iter, "iterative_refinement": p.iterative_refinement,
             "p": csc_json(&qp.p), "a": csc_json(&qp.a), "samples": seq,
             "rust_update_mean_s": mean, "rust_update_worst_s": worst,
         });

@@ -110,6 +110,15 @@ pub struct MpcParams {
     /// Tolerance of the QP solver: duality gap (absolute and relative) and feasibility (default 1e-8,
     /// Clarabel's own).
     pub tolerance: f64,
+    /// Iterative refinement of every KKT solve inside the interior-point method (Clarabel's
+    /// `iterative_refinement_enable`). Default `false`: each sample is solved without it, and only a sample
+    /// whose QP does not end `Solved` is solved again with it ([`crate::mpc::MpcSolveInfo::refined`]). The
+    /// termination test of the interior-point method uses the unregularized data either way, so a `Solved`
+    /// status means the same tolerance; refinement only corrects the search directions for the static
+    /// regularization (`1e-8`) of the KKT matrix, which on the condensed MPC QPs measured here changed the
+    /// iteration counts by less than 1 % while taking 35-45 % of the solve time (docs/benchmarks.md, "MPC").
+    /// `true`: every solve refines (Clarabel's default).
+    pub iterative_refinement: bool,
 }
 
 impl Default for MpcParams {
@@ -137,6 +146,7 @@ impl Default for MpcParams {
             qp_form: MpcQpForm::Condensed,
             max_iter: 50,
             tolerance: 1e-8,
+            iterative_refinement: false,
         }
     }
 }

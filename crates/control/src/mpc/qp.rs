@@ -51,10 +51,11 @@ fn solver_error(reason: impl std::fmt::Display) -> ControlError {
 
 impl ClarabelQp {
     /// Sets up the solver for `qp` with the vectors `q`, `b` of a representative sample, tolerance `tol` on the
-    /// duality gap (absolute and relative) and feasibility, at most `max_iter` iterations. Clarabel scales the
+    /// duality gap (absolute and relative) and feasibility, at most `max_iter` iterations, with or without
+    /// iterative refinement of the KKT solves (`refine`; [`crate::mpc::MpcParams::iterative_refinement`]). Clarabel scales the
     /// cost once, here, by the norms of `P` and `q`, so `q` must carry the slack penalty and the weights' scale
     /// (with `q = 0` the later solves ran 50 % more iterations and often ended at reduced accuracy).
-    pub fn new(qp: &MpcQp, q: &[f64], b: &[f64], max_iter: u32, tol: f64) -> Result<Self> {
+    pub fn new(qp: &MpcQp, q: &[f64], b: &[f64], max_iter: u32, tol: f64, refine: bool) -> Result<Self> {
         let p = csc(&qp.p);
         let a = csc(&qp.a);
         let mut cones: Vec<SupportedConeT<f64>> = vec![];
@@ -74,6 +75,7 @@ impl ClarabelQp {
             .tol_feas(tol)
             .tol_ktratio(tol.sqrt().min(1e-6))
             .max_threads(1)
+            .iterative_refinement_enable(refine)
             .build()
             .map_err(solver_error)?;
         let solver = DefaultSolver::new(&p, q, &a, b, &cones, settings).map_err(solver_error)?;

@@ -6,7 +6,9 @@
 //! 2. computes the steady-state target `u_s` from the reference and the disturbance estimate
 //!    ([`MpcDesign::target`]);
 //! 3. rebuilds the QP vectors `q`, `b` ([`MpcDesign::qp_vectors`]) and solves the QP with the solver set up once
-//!    ([`crate::mpc::qp`]);
+//!    ([`crate::mpc::qp`]), without iterative refinement of the KKT solves unless asked
+//!    ([`MpcParams::iterative_refinement`]); a QP that does not end `Solved` that way is solved again by a
+//!    second solver, set up with refinement ([`MpcSolveInfo::refined`]);
 //! 4. applies the first move `u_0` (receding horizon; Maciejowski 2002, §1.2), projected onto the hard input
 //!    and input-rate box of this sample (which removes the solver's feasibility tolerance, so the hard limits
 //!    hold exactly), or, if the solver did not return a solution, holds the last input (projected the same
@@ -76,6 +78,10 @@ pub struct MpcSolveInfo {
     pub rate_limit_relaxed: bool,
     /// Whether the last input was held instead of a solution.
     pub input_held: bool,
+    /// Whether the QP was solved again with iterative refinement because the solve without it did not end
+    /// `Solved` ([`MpcParams::iterative_refinement`]; `solve_time_s` and `iterations` then cover both solves,
+    /// the status and residuals are the second's).
+    pub refined: bool,
     /// Primal residual reported by the solver.
     pub primal_residual: f64,
     /// Dual residual reported by the solver.
@@ -87,6 +93,11 @@ pub struct MpcSolveInfo {
 pub struct Mpc {
     design: MpcDesign,
     qp: ClarabelQp,
+    /// The same QP set up with iterative refinement, for the samples the first solver does not solve
+    /// (`None` when `qp` refines already).
+    qp_refined: Option<ClarabelQp>,
+    /// Whether the last solution is `qp_refined`'s.
+    last_refined: bool,
     /// `[x̂; d̂]` at the current sample (after the measurement update).
     xa: Vec<f64>,
     xa_prior: Vec<f64>,
@@ -128,7 +139,12 @@ impl Mpc {
             &mut w,
         );
         let p = design.params();
-        let qp = ClarabelQp::new(qpd, &q, &b, p.max_iter, p.tolerance)?;
+        let qp = ClarabelQp::new(qpd, &q, &b, p.max_iter, p.tolerance, p.iterative_refinement)?;
+        let qp_refined = if p.iterative_refinement {
+            None
+        } else {
+            Some(ClarabelQp::new(qpd, &q, &b, p.max_iter, p.tolerance, true)?)
+        };
         let lim = design
             .ex
             .y_min
@@ -149,6 +165,8 @@ impl Mpc {
             slack_tol: 1e-6 * lim,
             info: MpcSolveInfo::default(),
             qp,
+            qp_refined,
+            last_refined: false,
             design,
         })
     }
@@ -185,7 +203,10 @@ impl Mpc {
 
     /// The QP's primal solution `z` of the last solve (layout in [`crate::mpc::design`]).
     pub fn solution(&self) -> &[f64] {
-        self.qp.x()
+        match (&self.qp_refined, self.last_refined) {
+            (Some(r), true) => r.x(),
+            _ => self.qp.x(),
+        }
     }
 
     /// The QP vectors `(q, b)` of the last sample.
@@ -233,9 +254,21 @@ impl Mpc {
         let t0 = Instant::now();
         let (j0, rate_relaxed) =
             d_.fill_vectors(x, d, u_prev, r, &self.zt[nx..], &mut self.q, &mut self.b, &mut self.w);
-        let out = self.qp.solve(&self.q, &self.b);
+        let mut out = self.qp.solve(&self.q, &self.b);
+        self.last_refined = false;
+        if out.status != SolverStatus::Solved {
+            if let Some(r) = self.qp_refined.as_mut() {
+                let first_iterations = out.iterations;
+                out = r.solve(&self.q, &self.b);
+                out.iterations += first_iterations;
+                self.last_refined = true;
+            }
+        }
         let solve_time_s = t0.elapsed().as_secs_f64();
-        let z = self.qp.x();
+        let z = match (&self.qp_refined, self.last_refined) {
+            (Some(r), true) => r.x(),
+            _ => self.qp.x(),
+        };
         let status = match out.status {
             SolverStatus::Solved => MpcStatus::Solved,
             SolverStatus::AlmostSolved => MpcStatus::AlmostSolved,
@@ -275,6 +308,7 @@ impl Mpc {
             output_limits_relaxed: slack_max > self.slack_tol,
             rate_limit_relaxed: rate_relaxed,
             input_held: !use_solution,
+            refined: self.last_refined,
             primal_residual: out.r_prim,
             dual_residual: out.r_dual,
         };
@@ -308,6 +342,7 @@ impl Controller for Mpc {
         self.u_prev.copy_from_slice(&self.design.ex.u_initial);
         self.zt.iter_mut().for_each(|v| *v = 0.0);
         self.started = false;
+        self.last_refined = false;
         self.info = MpcSolveInfo::default();
     }
     fn update(&mut self, _t: f64, r: &[f64], y: &[f64], u: &mut [f64]) {

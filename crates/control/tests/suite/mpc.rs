@@ -63,17 +63,19 @@ fn first_move_matches_independent_qp() {
     let f = fixtures();
     let mut report = vec![];
     let mut worst = 0.0f64;
-    for (case, form) in f["cases"]
+    for (case, form, refine) in f["cases"]
         .as_array()
         .unwrap()
         .iter()
         .flat_map(|c| [(c, MpcQpForm::Sparse), (c, MpcQpForm::Condensed)])
+        .flat_map(|(c, form)| [(c, form, false), (c, form, true)])
     {
-        let name = format!("{} ({form:?})", case["name"].as_str().unwrap());
+        let name = format!("{} ({form:?}, refinement {refine})", case["name"].as_str().unwrap());
         let name = name.as_str();
         let sys = model_of(&case["model"]);
         let mut params: MpcParams = serde_json::from_value(case["params"].clone()).unwrap();
         params.qp_form = form;
+        params.iterative_refinement = refine;
         let mut mpc = Mpc::new(&sys, &params).unwrap();
         let exp = &case["expected"];
         let nu = sys.n_inputs();
@@ -88,6 +90,7 @@ fn first_move_matches_independent_qp() {
             )
             .unwrap();
         assert_eq!(info.status, MpcStatus::Solved, "{name}");
+        assert!(!info.refined, "{name}: solved again with refinement");
         let u_ref = vecf(&exp["u0"]);
         let du = u.iter().zip(&u_ref).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         let us_ref = vecf(&exp["us"]);
@@ -113,8 +116,52 @@ fn first_move_matches_independent_qp() {
         let relaxed = exp["slack_max"].as_f64().unwrap() > 1e-6;
         assert_eq!(info.output_limits_relaxed, relaxed, "{name}");
     }
-    assert_eq!(report.len(), 10);
+    assert_eq!(report.len(), 20);
     println!("{}\nworst |u0 - u0_ref| = {worst:.2e}", report.join("\n"));
+}
+
+/// The fallback of `MpcParams::iterative_refinement = false`: a QP the solver without refinement does not
+/// solve (here: an iteration limit of 3) is solved again by the solver with refinement, which is reported, and
+/// the last input is held when that fails too; with `iterative_refinement = true` there is one solve.
+#[test]
+fn a_sample_not_solved_without_refinement_is_solved_again_with_it() {
+    let f = fixtures();
+    let case = &f["cases"].as_array().unwrap()[0];
+    let sys = model_of(&case["model"]);
+    for refine in [false, true] {
+        let mut params: MpcParams = serde_json::from_value(case["params"].clone()).unwrap();
+        params.max_iter = 3;
+        params.iterative_refinement = refine;
+        let mut mpc = Mpc::new(&sys, &params).unwrap();
+        let u_prev = vecf(&case["u_prev"]);
+        let mut u = vec![0.0; sys.n_inputs()];
+        let info = *mpc
+            .solve_move(&vecf(&case["x"]), &vecf(&case["d"]), &u_prev, &vecf(&case["r"]), &mut u)
+            .unwrap();
+        assert_eq!(info.status, MpcStatus::MaxIterations, "refinement {refine}");
+        assert_eq!(info.refined, !refine);
+        assert_eq!(info.iterations, if refine { 3 } else { 6 });
+        assert!(info.input_held);
+        // the held input is the last one, projected onto this sample's limits
+        for (a, b) in u.iter().zip(&u_prev) {
+            assert!((a - b).abs() <= 1e-12 || params.u_max.iter().chain(&params.u_min).any(|l| (a - l).abs() < 1e-12));
+        }
+    }
+    // and a sample the first solver does solve is not solved twice
+    let params: MpcParams = serde_json::from_value(case["params"].clone()).unwrap();
+    let mut mpc = Mpc::new(&sys, &params).unwrap();
+    let mut u = vec![0.0; sys.n_inputs()];
+    let info = *mpc
+        .solve_move(
+            &vecf(&case["x"]),
+            &vecf(&case["d"]),
+            &vecf(&case["u_prev"]),
+            &vecf(&case["r"]),
+            &mut u,
+        )
+        .unwrap();
+    assert_eq!(info.status, MpcStatus::Solved);
+    assert!(!info.refined);
 }
 
 fn final_rel_error(y: &[Vec<f64>], r: &[f64]) -> f64 {
