@@ -37,6 +37,12 @@ pub enum PlantKind {
     /// The dynamic line ([`crate::dynamic`]): three inputs (voltage, roll speed, heating), fifteen outputs,
     /// default parameters; its linear model is MIMO ([`crate::dynamic::linearize_dynamic`]).
     DynamicLine,
+    /// The dynamic line with the roll speed at its nominal value and the gap temperature held by a PI loop
+    /// on the heating: the actuator voltage in, the mean roll pressure (MPa) out, at the nominal operating
+    /// point (a plant for the one-input RL environment). The temperature loop is the study's (the line-control
+    /// comparison's decentralized PI, in `cefas-control`, which this crate does not depend on): the study
+    /// builds it (`cefas_thesis::study::plants::study_plant(name)?.build()`); [`PlantEntry::build`] refuses.
+    DynamicLinePressure,
 }
 
 /// One built-in plant.
@@ -82,7 +88,7 @@ const PRESSURE_PA: SignalSpec = SignalSpec {
     unit: "Pa",
 };
 
-static ENTRIES: [PlantEntry; 6] = [
+static ENTRIES: [PlantEntry; 7] = [
     PlantEntry {
         name: "tf21_sys",
         description: "identified model tf21_sys (table 5.1: 2 poles, 1 zero)",
@@ -141,6 +147,18 @@ static ENTRIES: [PlantEntry; 6] = [
         time_scale_s: 600.0,
         kind: PlantKind::DynamicLine,
     },
+    PlantEntry {
+        name: "dynamic_line_pressure",
+        description: "the dynamic CEFAS line's pressure channel: roll speed nominal, gap temperature held by the \
+                      line-control PI loop on the heating, at the nominal operating point",
+        input: VOLTAGE,
+        output: SignalSpec {
+            name: "mean roll pressure",
+            unit: "MPa",
+        },
+        time_scale_s: 6.0,
+        kind: PlantKind::DynamicLinePressure,
+    },
 ];
 
 /// Every built-in plant.
@@ -170,6 +188,7 @@ impl PlantEntry {
             PlantKind::DynamicLine => Box::new(crate::dynamic::DynamicLine::new(
                 crate::dynamic::DynamicLineParams::default(),
             )?),
+            PlantKind::DynamicLinePressure => return Err(study_built(self.name)),
         })
     }
 
@@ -201,6 +220,20 @@ impl PlantEntry {
                 self.name,
                 "a MIMO plant: its linear model is cefas_plant::dynamic::linearize_dynamic (an Ss with named channels)",
             )),
+            PlantKind::DynamicLinePressure => Err(PlantError::param(
+                "plant",
+                self.name,
+                "no linear model: the dynamic line's 2x2 linearization is \
+                 cefas_thesis::study::line_control::design_model",
+            )),
         }
     }
+}
+
+fn study_built(name: &str) -> PlantError {
+    PlantError::param(
+        "plant",
+        name,
+        "closed with the study's temperature loop: built by cefas_thesis::study::plants::study_plant",
+    )
 }

@@ -90,7 +90,8 @@ pub fn plant_entries() -> PyRes<String> {
                 "output": e.output.name, "output_unit": e.output.unit,
                 "time_scale_s": e.time_scale_s,
                 "kind": match e.kind { PlantKind::Identified(_) => "identified", PlantKind::Line => "line",
-                                        PlantKind::DynamicLine => "dynamic_line" },
+                                        PlantKind::DynamicLine => "dynamic_line",
+                                        PlantKind::DynamicLinePressure => "dynamic_line_pressure" },
             })
         })
         .collect();
@@ -151,6 +152,7 @@ fn build_plant(name: &str, params: Option<&str>) -> PyRes<Box<dyn Plant>> {
             &DynamicLineParams::default(),
             Some(p),
         )?)?),
+        (PlantKind::DynamicLinePressure, Some(_)) => e.build()?,
         (PlantKind::Identified(_), Some(_)) => {
             return Err(Error::input(
                 "plant",

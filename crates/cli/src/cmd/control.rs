@@ -1,5 +1,7 @@
-//! `cefas control line --controller pid|lqg|mpc --scenario NAME [--config FILE] [--json]`: a closed loop on the
-//! dynamic line (`cefas_thesis::study::line_control`); `--config` is a TOML file over the study's settings.
+//! `cefas control line --controller pid|lqg|mpc|rl --scenario NAME [--config FILE] [--json]`: a closed loop on
+//! the dynamic line (`cefas_thesis::study::line_control`); `--config` is a TOML file over the study's settings
+//! (`[rl] policy = DIR` loads what `cefas train --plant dynamic_line_pressure` wrote, `[rl] episodes = N` trains
+//! in place; neither: a few episodes in place; the JSON's `rl` says which).
 
 use anyhow::Result;
 use cefas_plant::dynamic::params::DynamicLineParams;
@@ -16,7 +18,7 @@ pub struct ControlArgs {
 
 #[derive(Debug, clap::Subcommand)]
 enum ControlWhat {
-    /// Pressure and gap temperature together on the dynamic line: PID + decoupler, MIMO LQG or MPC.
+    /// Pressure and gap temperature together on the dynamic line: PID + decoupler, MIMO LQG, MPC or RL.
     Line(ControlLineArgs),
 }
 
@@ -25,7 +27,7 @@ enum ControlWhat {
 pub struct ControlLineArgs {
     #[command(flatten)]
     common: CommonArgs,
-    /// pid, lqg or mpc.
+    /// pid, lqg, mpc or rl (a DDPG pressure policy, `[rl]` of --config, with the PID's temperature loop).
     #[arg(long)]
     controller: String,
     /// pressure-step, temperature-step, thickness-step, friction-step or speed-ramp.

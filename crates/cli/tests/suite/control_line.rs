@@ -92,3 +92,46 @@ fn control_line_refuses_bad_names_and_keys() {
         assert!(err.contains(key), "{err}");
     }
 }
+
+#[test]
+fn control_line_rl_names_its_policy_and_refuses_a_missing_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("rl.toml");
+    // no [rl] table: the default budget trained in place, named in the JSON
+    std::fs::write(&cfg, "[scenario]\npressure_step_duration_s = 2.0\n").unwrap();
+    let args = |cfg: &str| {
+        [
+            "control",
+            "line",
+            "--controller",
+            "rl",
+            "--scenario",
+            "pressure-step",
+            "--config",
+            cfg,
+            "--json",
+        ]
+        .map(String::from)
+    };
+    let a = args(cfg.to_str().unwrap());
+    let (code, out, err) = cefas(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["controller"], "rl");
+    assert_eq!(v["rl"]["episodes"].as_u64(), Some(20), "{out}");
+    assert!(
+        v["rl"]["policy"].is_null() && v["rl"]["trained_on"] == "dynamic_line_pressure",
+        "{out}"
+    );
+    assert!(v["outputs"]["pressure_pa"]["iae"].is_f64(), "{out}");
+    let missing = dir.path().join("no_such_run");
+    std::fs::write(&cfg, format!("[rl]\npolicy = {:?}\n", missing.to_str().unwrap())).unwrap();
+    let (code, _, err) = cefas(
+        &args(cfg.to_str().unwrap())
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("rl.policy") && err.contains("no_such_run"), "{err}");
+}

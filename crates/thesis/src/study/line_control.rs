@@ -53,9 +53,11 @@ use cefas_control::lqg::{dc_gain, MimoLqiController, MimoLqiWeights};
 use cefas_control::metrics::iae;
 use cefas_control::mpc::{Mpc, MpcDisturbanceModel, MpcParams, MpcSolveInfo, MpcStatus};
 use cefas_control::schedule::{DeviationController, PlantEvent, ScheduledPlant};
-use cefas_control::{simulate, AntiWindup, Controller, DiscretePidParams, PidGains, Reference, SimOptions, SimResult};
+use cefas_control::{
+    simulate, AntiWindup, Controller, DiscretePid, DiscretePidParams, PidGains, Reference, SimOptions, SimResult,
+};
 use cefas_lti::response::stepinfo::{stepinfo_data, StepInfoOptions};
-use cefas_lti::{LtiError, Mat, Ss};
+use cefas_lti::{LtiError, Mat, Plant, Ss};
 use cefas_plant::dynamic::params::DynamicLineParams;
 use cefas_plant::dynamic::{linearize_dynamic, out, DynamicDisturbances, SteadyTarget};
 use cefas_plant::DynamicLine;
@@ -79,11 +81,21 @@ pub enum LineController {
     Lqg,
     /// Constrained offset-free MPC.
     Mpc,
+    /// A trained DDPG policy on the pressure (voltage) with the PID's temperature PI loop on the heating.
+    Rl,
 }
 
 impl LineController {
     /// All, in the report's order.
-    pub const ALL: [LineController; 3] = [LineController::Pid, LineController::Lqg, LineController::Mpc];
+    pub const ALL: [LineController; 4] = [
+        LineController::Pid,
+        LineController::Lqg,
+        LineController::Mpc,
+        LineController::Rl,
+    ];
+
+    /// The three designed on the line's linearization (every one but the trained agent).
+    pub const DESIGNED: [LineController; 3] = [LineController::Pid, LineController::Lqg, LineController::Mpc];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -91,15 +103,16 @@ impl LineController {
             LineController::Pid => "pid",
             LineController::Lqg => "lqg",
             LineController::Mpc => "mpc",
+            LineController::Rl => "rl",
         }
     }
 
-    /// Parses `pid`, `lqg` or `mpc` (an [`InputError`] otherwise).
+    /// Parses `pid`, `lqg`, `mpc` or `rl` (an [`InputError`] otherwise).
     pub fn parse(s: &str) -> Result<Self> {
         Self::ALL
             .into_iter()
             .find(|c| c.name() == s)
-            .ok_or_else(|| input_error(format!("--controller {s}: expected pid, lqg or mpc")))
+            .ok_or_else(|| input_error(format!("--controller {s}: expected pid, lqg, mpc or rl")))
     }
 }
 
@@ -336,8 +349,39 @@ impl Default for LineMpcSettings {
     }
 }
 
+/// Where the `rl` controller's policy comes from: a run of `cefas train` (`policy`) or training in place
+/// (`episodes`, `seed`) on [`PRESSURE_PLANT`]; neither given: [`LINE_RL_DEFAULT_EPISODES`] episodes in place.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LineRlSettings {
+    /// What `cefas train` wrote: its output directory (`config.json`, `policy.json`), or a `policy.json` or
+    /// `checkpoint.bin` in it (the `config.json` beside it gives the environment's scaling); a relative path is
+    /// taken from the working directory. Default `None`.
+    pub policy: Option<std::path::PathBuf>,
+    /// Episodes trained in place (with [`PRESSURE_PLANT`]'s defaults of `cefas train`) when no `policy` is
+    /// given. Default `None`: [`LINE_RL_DEFAULT_EPISODES`].
+    pub episodes: Option<usize>,
+    /// Seed of the training in place. Default 1.
+    pub seed: u64,
+}
+
+impl Default for LineRlSettings {
+    fn default() -> Self {
+        LineRlSettings {
+            policy: None,
+            episodes: None,
+            seed: 1,
+        }
+    }
+}
+
+/// Episodes the `rl` controller trains in place when `[rl]` names no policy (small: `cefas control line
+/// --controller rl` trains in seconds; `cefas train --plant dynamic_line_pressure` trains the full budget).
+pub const LINE_RL_DEFAULT_EPISODES: usize = 20;
+
 /// The study's settings of the line-control comparison; every field has a default and `--config FILE`
-/// (TOML: `ts_s`, `[scenario]`, `[limits]`, `[pid]`, `[lqg]`, `[mpc]`) overrides them (unknown keys refused).
+/// (TOML: `ts_s`, `[scenario]`, `[limits]`, `[pid]`, `[lqg]`, `[mpc]`, `[rl]`) overrides them (unknown keys
+/// refused).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LineControlConfig {
@@ -353,6 +397,8 @@ pub struct LineControlConfig {
     pub lqg: LineLqgSettings,
     /// MPC.
     pub mpc: LineMpcSettings,
+    /// The RL agent's policy.
+    pub rl: LineRlSettings,
 }
 
 impl Default for LineControlConfig {
@@ -364,6 +410,7 @@ impl Default for LineControlConfig {
             pid: LinePidSettings::default(),
             lqg: LineLqgSettings::default(),
             mpc: LineMpcSettings::default(),
+            rl: LineRlSettings::default(),
         }
     }
 }
@@ -496,6 +543,20 @@ impl LineControlConfig {
                 "mpc.control_horizon = {}: must be in 1..=prediction_horizon",
                 m.control_horizon
             )));
+        }
+        let rl = &self.rl;
+        if rl.policy.is_some() && rl.episodes.is_some() {
+            return Err(input_error(
+                "rl.policy and rl.episodes: give one (a trained policy, or episodes to train in place)".into(),
+            ));
+        }
+        if let Some(n) = rl.episodes {
+            if n == 0 || n > cefas_rl::limits::MAX_EPISODES {
+                return Err(input_error(format!(
+                    "rl.episodes = {n}: must be in 1..={}",
+                    cefas_rl::limits::MAX_EPISODES
+                )));
+            }
         }
         let longest = [
             s.pressure_step_duration_s,
@@ -729,6 +790,8 @@ pub struct LineControlRun {
     pub limits: ResolvedLimits,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
+    /// The `rl` controller's policy: where it came from (`None` for the others).
+    pub rl: Option<LineRlSummary>,
     /// Trajectories.
     pub trajectory: LineTrajectory,
 }
@@ -765,15 +828,33 @@ impl Controller for MpcLogged {
     }
 }
 
-fn pid_controller(cfg: &LineControlConfig, m: &LineDesignModel) -> Result<DeviationController<DecentralizedPid>> {
+/// The decentralized PID's two PI loops `[pressure, temperature]` (back-calculation anti-windup, sample time
+/// `ts_s`), the one design of both the `pid` controller and the `rl` controller's temperature loop.
+fn pid_loops(cfg: &LineControlConfig) -> Result<Vec<DiscretePidParams>> {
     let p = &cfg.pid;
-    let loops = [(p.pressure_kp, p.pressure_ti_s), (p.temperature_kp, p.temperature_ti_s)]
+    [(p.pressure_kp, p.pressure_ti_s), (p.temperature_kp, p.temperature_ti_s)]
         .into_iter()
         .map(|(kp, ti)| {
             Ok(DiscretePidParams::new(PidGains::new(kp, kp / ti, 0.0, 0.0)?, cfg.ts_s)
                 .anti_windup(AntiWindup::BackCalculation { tt: None }))
         })
-        .collect::<Result<Vec<_>>>()?;
+        .collect()
+}
+
+/// The decentralized PID's temperature PI loop alone (gap temperature in K to heating), about the nominal
+/// point: the `rl` controller's temperature loop and the one closed inside [`PressureLoopLine`].
+pub fn temperature_loop(cfg: &LineControlConfig, m: &LineDesignModel) -> Result<DeviationController<DiscretePid>> {
+    let pi = DiscretePid::new(pid_loops(cfg)?.swap_remove(1))?;
+    Ok(DeviationController::new(
+        pi,
+        vec![m.u_nominal[2]],
+        vec![m.y_nominal[1]],
+    )?)
+}
+
+fn pid_controller(cfg: &LineControlConfig, m: &LineDesignModel) -> Result<DeviationController<DecentralizedPid>> {
+    let p = &cfg.pid;
+    let loops = pid_loops(cfg)?;
     let dec = if p.decoupler {
         Decoupler::Static(static_decoupler(&m.dc_gain, StaticDecoupler::Normalized)?)
     } else {
@@ -810,6 +891,344 @@ fn lqg_controller(cfg: &LineControlConfig, m: &LineDesignModel) -> Result<MimoLq
         &[m.u_nominal[0], m.u_nominal[2]],
         &m.y_nominal,
     )?)
+}
+
+/// The registry name of the plant the `rl` controller's policy is trained on ([`PressureLoopLine`]).
+pub const PRESSURE_PLANT: &str = "dynamic_line_pressure";
+
+/// The dynamic line as a plant with one input and one controlled output, for the thesis environment
+/// (`cefas_rl::ThesisEnv` needs one input): the actuator voltage in; out the mean roll pressure (MPa), the gap
+/// temperature (K) and the heating applied (W, or A). The roll-speed reference is held at its nominal value and
+/// the gap temperature at its nominal value by the decentralized PID's temperature PI loop
+/// ([`temperature_loop`], sampled every `ts_s` of the [`LineControlConfig`], heating limited to the
+/// [`LineLimits`], back-calculation from the limited heating): what the `rl` controller's pressure policy sees
+/// in the line loop. It starts (and resets to) the line's nominal steady state.
+pub struct PressureLoopLine {
+    line: DynamicLine,
+    temp: DeviationController<DiscretePid>,
+    ts: f64,
+    speed: f64,
+    t_ref: f64,
+    heating_limits: [f64; 2],
+    y_line: Vec<f64>,
+    h0: f64,
+    heating: f64,
+}
+
+impl std::fmt::Debug for PressureLoopLine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PressureLoopLine")
+            .field("ts", &self.ts)
+            .field("speed", &self.speed)
+            .field("t_ref", &self.t_ref)
+            .field("heating_limits", &self.heating_limits)
+            .finish_non_exhaustive()
+    }
+}
+
+/// [`PressureLoopLine`] on the line of `params`, with the temperature loop and limits of `cfg`.
+pub fn pressure_loop_plant(params: DynamicLineParams, cfg: &LineControlConfig) -> Result<PressureLoopLine> {
+    cfg.validate()?;
+    let (line, _) = super::experiments::nominal_line(params)?;
+    let m = design_model(&line).context("the design model")?;
+    let lim = resolve_limits(cfg, &line, &m)?;
+    let temp = temperature_loop(cfg, &m).context("the temperature PI loop")?;
+    let mut p = PressureLoopLine {
+        y_line: vec![0.0; line.n_outputs()],
+        line,
+        temp,
+        ts: cfg.ts_s,
+        speed: m.u_nominal[1],
+        t_ref: m.y_nominal[1],
+        heating_limits: lim.heating,
+        h0: m.u_nominal[2],
+        heating: m.u_nominal[2],
+    };
+    p.reset(None)?;
+    Ok(p)
+}
+
+impl PressureLoopLine {
+    fn refresh(&mut self) {
+        self.line.outputs(&mut self.y_line);
+    }
+}
+
+impl Plant for PressureLoopLine {
+    fn n_inputs(&self) -> usize {
+        1
+    }
+    fn n_outputs(&self) -> usize {
+        3
+    }
+    fn n_states(&self) -> usize {
+        self.line.n_states()
+    }
+    fn state(&self) -> &[f64] {
+        self.line.state()
+    }
+    fn time(&self) -> f64 {
+        self.line.time()
+    }
+    /// Resets the line (`x0` as [`DynamicLine`]'s) and the temperature loop.
+    fn reset(&mut self, x0: Option<&[f64]>) -> cefas_lti::Result<()> {
+        self.line.reset(x0)?;
+        self.temp.reset();
+        self.heating = self.h0;
+        self.refresh();
+        Ok(())
+    }
+    /// `dt` must be a whole number of the temperature loop's samples.
+    fn step(&mut self, u: &[f64], dt: f64) -> cefas_lti::Result<()> {
+        if u.len() != 1 {
+            return Err(LtiError::dim("u", 1, u.len()));
+        }
+        let n = (dt / self.ts).round();
+        if !(n >= 1.0 && (n * self.ts - dt).abs() <= 1e-9 * dt) {
+            return Err(LtiError::invalid(
+                "dt",
+                format!(
+                    "{dt} s: must be a whole number of the temperature loop's samples of {} s",
+                    self.ts
+                ),
+            ));
+        }
+        for _ in 0..n as usize {
+            let mut h = [0.0];
+            let t = self.line.time();
+            self.temp.update(t, &[self.t_ref], &[self.y_line[out::T_GAP]], &mut h);
+            h[0] = h[0].clamp(self.heating_limits[0], self.heating_limits[1]);
+            self.temp.applied(&h);
+            self.heating = h[0];
+            self.line.step(&[u[0], self.speed, h[0]], self.ts)?;
+            self.refresh();
+        }
+        Ok(())
+    }
+    fn output(&self, y: &mut [f64]) {
+        y[0] = self.y_line[out::PRESSURE] * 1e-6;
+        y[1] = self.y_line[out::T_GAP];
+        y[2] = self.heating;
+    }
+    fn output_names(&self) -> Vec<String> {
+        vec!["mean_pressure_mpa".into(), "gap_temperature".into(), "heating".into()]
+    }
+}
+
+/// Where a [`LineAgent`]'s policy came from (`rl` in the JSON of `cefas control line`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LineRlSummary {
+    /// The path it was loaded from (`[rl] policy`); `None` when trained in place.
+    pub policy: Option<String>,
+    /// Episodes trained in place; `None` when loaded.
+    pub episodes: Option<usize>,
+    /// Seed of the training in place (`None` when loaded).
+    pub seed: Option<u64>,
+    /// The plant it was trained on (the run's `config.json` when loaded).
+    pub trained_on: String,
+    /// Checksum of the actor's weights (hex, `cefas_rl::Policy::checksum`).
+    pub policy_checksum: String,
+    /// The agent's sample time (s); the policy acts every this many seconds, holding its voltage between.
+    pub sample_time_s: f64,
+}
+
+/// A trained pressure policy with the environment (scaling, limits, sample time) it was trained in.
+#[derive(Debug, Clone)]
+pub struct LineAgent {
+    /// The actor.
+    pub policy: cefas_rl::Policy,
+    /// Its environment's parameters (`cefas_rl::PolicyRuntime` builds the observation from them).
+    pub env: cefas_rl::EnvParams,
+    /// Where it came from.
+    pub summary: LineRlSummary,
+}
+
+impl LineAgent {
+    fn new(policy: cefas_rl::Policy, env: cefas_rl::EnvParams, summary: LineRlSummary) -> Self {
+        let summary = LineRlSummary {
+            policy_checksum: format!("{:016x}", policy.checksum()),
+            sample_time_s: env.sample_time,
+            ..summary
+        };
+        LineAgent { policy, env, summary }
+    }
+}
+
+/// Trains a DDPG agent for `episodes` episodes with `seed` on [`PressureLoopLine`] (the line of `params`, the
+/// temperature loop of `cfg`) with [`PRESSURE_PLANT`]'s defaults of `cefas train`, without the evaluation
+/// callback; the agent is the last actor. `progress` hears each episode's number and reward.
+pub fn train_line_agent(
+    params: DynamicLineParams,
+    cfg: &LineControlConfig,
+    episodes: usize,
+    seed: u64,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<LineAgent> {
+    if episodes == 0 || episodes > cefas_rl::limits::MAX_EPISODES {
+        return Err(input_error(format!(
+            "rl.episodes = {episodes}: must be in 1..={}",
+            cefas_rl::limits::MAX_EPISODES
+        )));
+    }
+    let mut config = super::plants::plant_defaults(PRESSURE_PLANT);
+    config.seed = seed;
+    config.train.max_episodes = episodes;
+    config.train.eval_every = 0;
+    let env = cefas_rl::ThesisEnv::new(pressure_loop_plant(params, cfg)?, config.env.clone())?;
+    let mut trainer = cefas_rl::Trainer::new(env, config.agent.clone(), config.train.clone(), seed)?;
+    for ep in 1..=episodes {
+        let rec = trainer.run_episode()?;
+        progress(ep, rec.reward);
+    }
+    Ok(LineAgent::new(
+        trainer.policy(),
+        config.env,
+        LineRlSummary {
+            policy: None,
+            episodes: Some(episodes),
+            seed: Some(seed),
+            trained_on: PRESSURE_PLANT.into(),
+            policy_checksum: String::new(),
+            sample_time_s: 0.0,
+        },
+    ))
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| input_error(format!("rl.policy: cannot read {}: {e}", path.display())))?;
+    serde_json::from_str(&text).map_err(|e| input_error(format!("rl.policy: {}: {e}", path.display())))
+}
+
+/// Loads what `cefas train` wrote (`[rl] policy`, [`LineRlSettings::policy`]): a run directory (its
+/// `policy.json`, the selected policy), a `policy.json`-like file, or a `checkpoint.bin` (its current actor),
+/// each with the run's `config.json` from the same directory. A missing or unreadable file is an
+/// [`InputError`] naming `rl.policy` and the path.
+pub fn load_line_agent(path: &std::path::Path) -> Result<LineAgent> {
+    if !path.exists() {
+        return Err(input_error(format!(
+            "rl.policy = {}: no such file or directory",
+            path.display()
+        )));
+    }
+    let (dir, file) = if path.is_dir() {
+        (path.to_path_buf(), path.join("policy.json"))
+    } else {
+        let dir = path
+            .parent()
+            .map_or_else(|| std::path::PathBuf::from("."), |p| p.to_path_buf());
+        (dir, path.to_path_buf())
+    };
+    let cfg_path = dir.join("config.json");
+    let config: super::plants::TrainConfig = read_json(&cfg_path)?;
+    let bad = |e: String| input_error(format!("rl.policy: {}: {e}", cfg_path.display()));
+    config.env.validate().map_err(|e| bad(e.to_string()))?;
+    let policy = if file.extension().is_some_and(|x| x == "bin") {
+        let plant = super::plants::study_plant(&config.plant)?.build()?;
+        let env = cefas_rl::ThesisEnv::new(plant, config.env.clone()).map_err(|e| bad(e.to_string()))?;
+        cefas_rl::Trainer::resume(env, &file, None)
+            .map_err(|e| input_error(format!("rl.policy = {}: {e}", file.display())))?
+            .policy()
+    } else {
+        let p: cefas_rl::Policy = read_json(&file)?;
+        p.validate()
+            .map_err(|e| input_error(format!("rl.policy = {}: {e}", file.display())))?;
+        p
+    };
+    Ok(LineAgent::new(
+        policy,
+        config.env,
+        LineRlSummary {
+            policy: Some(path.display().to_string()),
+            episodes: None,
+            seed: None,
+            trained_on: config.plant,
+            policy_checksum: String::new(),
+            sample_time_s: 0.0,
+        },
+    ))
+}
+
+/// The agent `[rl]` asks for: the policy loaded from `rl.policy`, or trained in place for `rl.episodes`
+/// (default [`LINE_RL_DEFAULT_EPISODES`]) with `rl.seed` on the line of `params`.
+pub fn resolve_line_agent(params: DynamicLineParams, cfg: &LineControlConfig) -> Result<LineAgent> {
+    cfg.validate()?;
+    match &cfg.rl.policy {
+        Some(p) => load_line_agent(p),
+        None => train_line_agent(
+            params,
+            cfg,
+            cfg.rl.episodes.unwrap_or(LINE_RL_DEFAULT_EPISODES),
+            cfg.rl.seed,
+            &mut |_, _| {},
+        ),
+    }
+}
+
+/// The `rl` controller: the policy ([`cefas_rl::PolicyRuntime`], ThesisEnv's observation and action scaling)
+/// sets the voltage from the pressure reference and measurement (MPa) every `every` samples, holding it between;
+/// the temperature PI loop ([`temperature_loop`]) sets the heating every sample.
+struct RlLineController {
+    policy: cefas_rl::PolicyRuntime,
+    temp: DeviationController<DiscretePid>,
+    ts: f64,
+    every: usize,
+    k: usize,
+    voltage: f64,
+}
+
+impl RlLineController {
+    fn new(agent: &LineAgent, cfg: &LineControlConfig, m: &LineDesignModel) -> Result<Self> {
+        let policy = cefas_rl::PolicyRuntime::new(agent.policy.clone(), agent.env.clone())
+            .map_err(|e| input_error(format!("rl.policy: {e}")))?;
+        let sp = agent.env.sample_time;
+        let every = (sp / cfg.ts_s).round();
+        if !(every >= 1.0 && (every * cfg.ts_s - sp).abs() <= 1e-9 * sp) {
+            return Err(input_error(format!(
+                "rl.policy: the agent's sample time {sp} s is not a whole multiple of ts_s = {} s",
+                cfg.ts_s
+            )));
+        }
+        Ok(RlLineController {
+            policy,
+            temp: temperature_loop(cfg, m)?,
+            ts: cfg.ts_s,
+            every: every as usize,
+            k: 0,
+            voltage: m.u_nominal[0],
+        })
+    }
+}
+
+impl Controller for RlLineController {
+    fn n_measurements(&self) -> usize {
+        2
+    }
+    fn n_controls(&self) -> usize {
+        2
+    }
+    fn sample_time(&self) -> f64 {
+        self.ts
+    }
+    fn reset(&mut self) {
+        self.policy.reset();
+        self.temp.reset();
+        self.k = 0;
+    }
+    fn update(&mut self, t: f64, r: &[f64], y: &[f64], u: &mut [f64]) {
+        if self.k % self.every == 0 {
+            self.voltage = self.policy.voltage(r[0], y[0]);
+        }
+        self.k += 1;
+        u[0] = self.voltage;
+        self.temp.update(t, &r[1..2], &y[1..2], &mut u[1..2]);
+    }
+    fn applied(&mut self, u: &[f64]) {
+        self.temp.applied(&u[1..2]);
+    }
+    fn name(&self) -> String {
+        "DDPG pressure policy + temperature PI".into()
+    }
 }
 
 /// The MPC sees the heating in thousands of the line's unit (kW or kA): its estimator's disturbance
@@ -866,12 +1285,29 @@ pub fn line_mpc_params(cfg: &LineControlConfig, m: &LineDesignModel, lim: &Resol
     }
 }
 
-/// Runs `controller` on `scenario` on the dynamic line with parameters `params` (module documentation).
+/// Runs `controller` on `scenario` on the dynamic line with parameters `params` (module documentation); `rl`
+/// takes its agent from `[rl]` ([`resolve_line_agent`]: loaded, or trained in place first).
 pub fn run_line_control(
     params: DynamicLineParams,
     cfg: &LineControlConfig,
     controller: LineController,
     scenario: LineScenario,
+) -> Result<LineControlRun> {
+    let agent = match controller {
+        LineController::Rl => Some(resolve_line_agent(params.clone(), cfg)?),
+        _ => None,
+    };
+    run_line_control_with(params, cfg, controller, scenario, agent.as_ref())
+}
+
+/// [`run_line_control`] with the `rl` controller's agent given (one agent for several runs, as the report
+/// does); `agent` is needed for `rl` only and ignored by the others.
+pub fn run_line_control_with(
+    params: DynamicLineParams,
+    cfg: &LineControlConfig,
+    controller: LineController,
+    scenario: LineScenario,
+    agent: Option<&LineAgent>,
 ) -> Result<LineControlRun> {
     cfg.validate()?;
     let (line, _) = super::experiments::nominal_line(params)?;
@@ -960,6 +1396,11 @@ pub fn run_line_control(
             let r = simulate(&mut plant, &mut c, &refs, &opts, &mut rng)?;
             (r, c.log)
         }
+        LineController::Rl => {
+            let agent = agent.ok_or_else(|| input_error("--controller rl: no agent given".into()))?;
+            let mut c = RlLineController::new(agent, cfg, &m)?;
+            (simulate(&mut plant, &mut c, &refs, &opts, &mut rng)?, vec![])
+        }
     };
     let wall_time_s = wall.elapsed().as_secs_f64();
     let stepped = match scenario {
@@ -1013,7 +1454,12 @@ pub fn run_line_control(
         ],
         solve_time_s: log.iter().map(|i| i.solve_time_s).collect(),
     };
+    let rl = match controller {
+        LineController::Rl => agent.map(|a| a.summary.clone()),
+        _ => None,
+    };
     Ok(LineControlRun {
+        rl,
         controller: controller.name().into(),
         scenario: scenario.name().into(),
         outputs,

@@ -6,28 +6,64 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use cefas_plant::registry::{self, PlantEntry};
+use cefas_lti::Plant;
+use cefas_plant::dynamic::params::DynamicLineParams;
+use cefas_plant::registry::{self, PlantEntry, PlantKind};
 use cefas_rl::{DdpgParams, EnvParams, TrainParams};
 use serde::{Deserialize, Serialize};
 
+use super::line_control::{self, LineControlConfig};
 use super::presets;
 use crate::InputError;
 
-/// The plants of the study: those `cefas train` and `cefas evaluate` accept and the report compares on.
+/// The plants the report compares the controllers on (section "control").
 pub const STUDY_PLANTS: [&str; 4] = ["tf21_sys", "tf71", "tf051", "line"];
+
+/// The plants `cefas train` and `cefas evaluate` accept ([`study_plant`]): [`STUDY_PLANTS`] and
+/// [`line_control::PRESSURE_PLANT`], the dynamic line's pressure channel with the temperature PI loop closed
+/// (built here: [`StudyPlant::build`]), on which the line-control comparison's agent is trained.
+pub const TRAINING_PLANTS: [&str; 5] = ["tf21_sys", "tf71", "tf051", "line", line_control::PRESSURE_PLANT];
 
 /// Seed of the evaluation references (`summary.json` of `cefas train`, `cefas evaluate`, the report).
 pub const EVAL_SEED: u64 = 2024;
 
-/// The registry entry of a study plant; any other name is an input error listing the study's plants.
-pub fn study_plant(name: &str) -> Result<&'static PlantEntry> {
-    if !STUDY_PLANTS.contains(&name) {
+/// The registry entry of a study plant ([`StudyPlant`]); any other name is an input error listing the study's
+/// plants.
+pub fn study_plant(name: &str) -> Result<StudyPlant> {
+    if !TRAINING_PLANTS.contains(&name) {
         return Err(anyhow::Error::new(InputError(format!(
             "plant {name:?}: unknown; known plants: {}",
-            STUDY_PLANTS.join(", ")
+            TRAINING_PLANTS.join(", ")
         ))));
     }
-    Ok(registry::find(name)?)
+    Ok(StudyPlant(registry::find(name)?))
+}
+
+/// A study plant: its registry entry (name, units, time scale, linear model, through `Deref`) and its builder,
+/// which builds the registry's plants as the registry does and [`PlantKind::DynamicLinePressure`] as the
+/// study closes it ([`line_control::pressure_loop_plant`] on the default line and loop settings).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyPlant(pub &'static PlantEntry);
+
+impl std::ops::Deref for StudyPlant {
+    type Target = PlantEntry;
+    fn deref(&self) -> &PlantEntry {
+        self.0
+    }
+}
+
+impl StudyPlant {
+    /// The plant, in its native units, at its default initial state.
+    pub fn build(&self) -> cefas_plant::Result<Box<dyn Plant>> {
+        match self.0.kind {
+            PlantKind::DynamicLinePressure => {
+                line_control::pressure_loop_plant(DynamicLineParams::default(), &LineControlConfig::default())
+                    .map(|p| Box::new(p) as Box<dyn Plant>)
+                    .map_err(|e| cefas_plant::PlantError::param("plant", self.0.name, format!("{e:#}")))
+            }
+            _ => self.0.build(),
+        }
+    }
 }
 
 /// The resolved configuration of a training run (`config.json`).

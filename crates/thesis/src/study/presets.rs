@@ -59,6 +59,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         "line" => {
             line(&mut env, &mut agent, &mut train);
         }
+        "dynamic_line_pressure" => dynamic_line_pressure(&mut env),
         _ => return None,
     }
     Some(Preset { env, agent, train })
@@ -76,4 +77,31 @@ fn line(env: &mut EnvParams, agent: &mut DdpgParams, train: &mut TrainParams) {
     env.u_max = 0.01;
     agent.algorithm = Algorithm::Td3;
     train.max_episodes = 80;
+}
+
+/// The dynamic line's pressure channel (`dynamic_line_pressure`: the temperature PI loop closed, nominal point
+/// 5.656 V, 31.166 MPa): the output is in MPa already (gain 1), the voltage is the actuator's own ±10 V
+/// (action × 10 V), references drawn from 28-36 MPa (-10 % to +15 % of the nominal pressure: the line-control
+/// comparison's +10 % step inside), episodes of 6 s at the thesis' agent sample time 0.1 s (the line-control
+/// scenarios step at 1 s; the pressure needs 2.4 s at full voltage to rise by 10 %), termination outside
+/// 0-80 MPa, observation scales for errors of a few MPa, and the error weight `a` of eq. 4.1 raised to 1 per
+/// MPa (the default 0.1 makes a 3 MPa error cost less than the constant reward).
+fn dynamic_line_pressure(env: &mut EnvParams) {
+    env.sample_time = 0.1;
+    env.final_time = 6.0;
+    env.reference_min = 28.0;
+    env.reference_max = 36.0;
+    env.output_gain = 1.0;
+    env.y_min = 0.0;
+    env.y_max = 80.0;
+    env.action_scale = 10.0;
+    env.u_min = -10.0;
+    env.u_max = 10.0;
+    env.obs_scale = [0.2, 0.3, 0.03];
+    env.reward = RewardParams {
+        a: 1.0,
+        f: 80.0,
+        g: 0.0,
+        ..RewardParams::default()
+    };
 }

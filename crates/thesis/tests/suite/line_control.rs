@@ -1,5 +1,6 @@
 //! Pressure and temperature together on the dynamic line (issue 15): the closed loops of
-//! `cefas_thesis::study::line_control` with the decentralized PID, the MIMO LQG and the MPC.
+//! `cefas_thesis::study::line_control` with the decentralized PID, the MIMO LQG, the MPC and the RL agent
+//! (a DDPG pressure policy beside the PID's temperature loop, trained on `dynamic_line_pressure`).
 //!
 //! The full matrix (3 controllers x 5 scenarios, about 40 s in the test profile) with the trajectories
 //! printed: `LC_S=pressure-step,temperature-step,thickness-step,friction-step,speed-ramp cargo test --workspace
@@ -8,8 +9,10 @@
 
 use cefas_plant::dynamic::params::DynamicLineParams;
 use cefas_thesis::study::line_control::{
-    run_line_control, LineControlConfig, LineControlRun, LineController, LineScenario,
+    load_line_agent, pressure_loop_plant, run_line_control, train_line_agent, LineControlConfig, LineControlRun,
+    LineController, LineScenario, PRESSURE_PLANT,
 };
+use cefas_thesis::study::plants::{plant_defaults, study_plant, TrainConfig};
 
 fn run(c: LineController, s: LineScenario, cfg: &LineControlConfig) -> LineControlRun {
     let r = run_line_control(DynamicLineParams::default(), cfg, c, s).unwrap();
@@ -20,7 +23,7 @@ fn run(c: LineController, s: LineScenario, cfg: &LineControlConfig) -> LineContr
 #[test]
 fn mpc_settles_the_pressure_step_with_the_temperature_held_and_no_limit_exceeded() {
     let cfg = LineControlConfig::default();
-    let runs: Vec<LineControlRun> = LineController::ALL
+    let runs: Vec<LineControlRun> = LineController::DESIGNED
         .iter()
         .map(|&c| run(c, LineScenario::PressureStep, &cfg))
         .collect();
@@ -201,4 +204,118 @@ fn explore() {
             }
         }
     }
+}
+
+/// A short pressure step (2 s) keeps the RL tests to a few seconds.
+fn short_cfg(extra: &str) -> LineControlConfig {
+    LineControlConfig::from_toml(
+        &format!("[scenario]\npressure_step_duration_s = 2.0\n{extra}"),
+        "t.toml",
+    )
+    .unwrap()
+}
+
+#[test]
+fn rl_runs_the_pressure_step_from_a_policy_trained_in_place_and_from_its_saved_run() {
+    let cfg = short_cfg("[rl]\nepisodes = 1\nseed = 3\n");
+    let trained = run(LineController::Rl, LineScenario::PressureStep, &cfg);
+    let rl = trained.rl.clone().expect("the rl run names its policy");
+    assert_eq!((rl.episodes, rl.seed, rl.policy.as_deref()), (Some(1), Some(3), None));
+    assert_eq!(rl.trained_on, PRESSURE_PLANT);
+    assert_eq!(trained.controller, "rl");
+    assert!(!trained.terminated);
+    assert_eq!(trained.trajectory.t.len(), 101);
+    assert_eq!(trained.trajectory.inputs.len(), 3);
+    // the voltage is held between the agent's samples (0.1 s, 5 loop samples)
+    let v = &trained.trajectory.inputs[0].values;
+    assert_eq!(v[1], v[4]);
+    // the same weights written as `cefas train` writes them, loaded back: the same run, bit for bit
+    let agent = train_line_agent(DynamicLineParams::default(), &cfg, 1, 3, &mut |_, _| {}).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let config = TrainConfig {
+        seed: 3,
+        ..plant_defaults(PRESSURE_PLANT)
+    };
+    std::fs::write(dir.path().join("config.json"), serde_json::to_string(&config).unwrap()).unwrap();
+    std::fs::write(
+        dir.path().join("policy.json"),
+        serde_json::to_string(&agent.policy).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(load_line_agent(dir.path()).unwrap().policy, agent.policy);
+    let loaded_cfg = short_cfg(&format!("[rl]\npolicy = {:?}\n", dir.path().to_str().unwrap()));
+    let loaded = run(LineController::Rl, LineScenario::PressureStep, &loaded_cfg);
+    let lrl = loaded.rl.clone().unwrap();
+    assert_eq!(lrl.policy.as_deref(), dir.path().to_str());
+    assert_eq!(
+        (lrl.episodes, lrl.policy_checksum.clone()),
+        (None, rl.policy_checksum.clone())
+    );
+    assert_eq!(loaded.outputs, trained.outputs);
+    assert_eq!(loaded.trajectory, trained.trajectory);
+    assert_eq!(loaded.constraints, trained.constraints);
+}
+
+#[test]
+fn the_pressure_plant_is_a_study_plant_with_the_temperature_held() {
+    use cefas_lti::Plant;
+    let mut p = study_plant(PRESSURE_PLANT).unwrap().build().unwrap();
+    assert_eq!((p.n_inputs(), p.n_outputs()), (1, 3));
+    let mut y = [0.0; 3];
+    p.output(&mut y);
+    // the nominal point: 31.166 MPa, 1214.32 K; the preset's references cover +10 %
+    let env = plant_defaults(PRESSURE_PLANT).env;
+    assert!(env.reference_min < y[0] && 1.1 * y[0] < env.reference_max, "{y:?}");
+    for _ in 0..20 {
+        p.step(&[10.0], 0.1).unwrap();
+    }
+    let mut y2 = [0.0; 3];
+    p.output(&mut y2);
+    assert!(y2[0] > y[0] && (y2[1] - y[1]).abs() < 20.0, "{y:?} -> {y2:?}");
+    assert!(p.step(&[10.0], 0.03).is_err(), "dt not a whole number of loop samples");
+    assert!(cefas_plant::registry::find(PRESSURE_PLANT).unwrap().build().is_err());
+    let q = pressure_loop_plant(DynamicLineParams::default(), &LineControlConfig::default()).unwrap();
+    assert_eq!(q.n_states(), p.n_states());
+}
+
+#[test]
+fn rl_settings_are_checked_by_name_and_a_missing_policy_names_its_path() {
+    let e = LineControlConfig::from_toml("[rl]\npolicy_dir = \"x\"\n", "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("policy_dir"), "{e}");
+    let e = LineControlConfig::from_toml("[rl]\nepisodes = 0\n", "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("rl.episodes"), "{e}");
+    let e = LineControlConfig::from_toml("[rl]\nepisodes = 2\npolicy = \"x\"\n", "t.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("rl.policy") && e.contains("rl.episodes"), "{e}");
+    let cfg = short_cfg("[rl]\npolicy = \"/nonexistent/run\"\n");
+    let err = run_line_control(
+        DynamicLineParams::default(),
+        &cfg,
+        LineController::Rl,
+        LineScenario::PressureStep,
+    )
+    .unwrap_err();
+    let msg = format!("{err:#}");
+    assert!(msg.contains("rl.policy") && msg.contains("/nonexistent/run"), "{msg}");
+    assert!(err.downcast_ref::<cefas_thesis::InputError>().is_some(), "{msg}");
+    // a directory without the run's files
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = short_cfg(&format!("[rl]\npolicy = {:?}\n", dir.path().to_str().unwrap()));
+    let msg = format!(
+        "{:#}",
+        run_line_control(
+            DynamicLineParams::default(),
+            &cfg,
+            LineController::Rl,
+            LineScenario::PressureStep
+        )
+        .unwrap_err()
+    );
+    assert!(msg.contains("config.json"), "{msg}");
+    assert_eq!(LineController::parse("rl").unwrap(), LineController::Rl);
 }

@@ -1,8 +1,10 @@
 //! Section "Pressure and temperature together on the dynamic line" (issue 15): the decentralized PID with a
-//! static decoupler, the MIMO LQG (LQI + Kalman) and the constrained MPC on the scenarios of
-//! `cefas_thesis::study::line_control`, with every input and output and the limits drawn in, and the figures
-//! of each run in one table. `--quick` runs the pressure step only (the disturbance scenarios need the
-//! heated line's transit, minutes of simulated time).
+//! static decoupler, the MIMO LQG (LQI + Kalman), the constrained MPC and the RL agent (a DDPG pressure policy
+//! with the PID's temperature PI loop, trained here on `dynamic_line_pressure` with the report's RL episode
+//! budget, capped by that plant's `cefas train` default) on the scenarios of `cefas_thesis::study::line_control`,
+//! with every input and output and the limits drawn in, and the figures of each run in one table. `--quick`
+//! runs the pressure step only (the disturbance scenarios need the heated line's transit, minutes of simulated
+//! time) with an agent trained for one episode.
 
 use anyhow::Result;
 use cefas_plant::dynamic::params::DynamicLineParams;
@@ -11,8 +13,10 @@ use crate::report::context::Ctx;
 use crate::report::document::{Cell, Outcome, Section, Table};
 use crate::report::figure::{self as plot, Figure, Panel, Series};
 use crate::study::line_control::{
-    run_line_control, LineControlConfig, LineControlRun, LineController, LineOutputFigures, LineScenario, LineSignal,
+    run_line_control_with, train_line_agent, LineControlConfig, LineControlRun, LineController, LineOutputFigures,
+    LineScenario, LineSignal, PRESSURE_PLANT,
 };
+use crate::study::plants::plant_defaults;
 
 /// Most points drawn per line.
 const FIG_POINTS: usize = 1200;
@@ -25,7 +29,7 @@ fn thin(t: &[f64], y: &[f64], scale: f64) -> (Vec<f64>, Vec<f64>) {
     )
 }
 
-/// One panel per signal: the three controllers, the reference (outputs) and the limits (dashed, grey).
+/// One panel per signal: the controllers, the reference (outputs) and the limits (dashed, grey).
 fn signal_panel(
     runs: &[LineControlRun],
     pick: &dyn Fn(&LineControlRun) -> &LineSignal,
@@ -101,11 +105,33 @@ pub fn sec_line_control(ctx: &Ctx) -> Result<Outcome> {
             "max QP time (ms)",
         ],
     );
+    // the agent: the report's RL budget capped by the plant's own default (`--quick`: one episode, as rl_plants)
+    let episodes = if ctx.quick {
+        1
+    } else {
+        ctx.cfg
+            .rl
+            .episodes
+            .min(plant_defaults(PRESSURE_PLANT).train.max_episodes)
+            .max(1)
+    };
+    let seed = ctx.cfg.rl.seed;
+    let agent = train_line_agent(DynamicLineParams::default(), &cfg, episodes, seed, &mut |ep, reward| {
+        ctx.progress(&format!(
+            "line control: RL training on {PRESSURE_PLANT}, episode {ep}/{episodes}, reward {reward:.0}"
+        ))
+    })?;
     for sc in &scenarios {
         let mut runs = Vec::new();
         for c in LineController::ALL {
             ctx.progress(&format!("line control: {} on {}", c.name(), sc.name()));
-            runs.push(run_line_control(DynamicLineParams::default(), &cfg, c, *sc)?);
+            runs.push(run_line_control_with(
+                DynamicLineParams::default(),
+                &cfg,
+                c,
+                *sc,
+                Some(&agent),
+            )?);
         }
         for r in &runs {
             figures_row(&mut table, r, "pressure", &r.outputs.pressure_pa);
@@ -122,7 +148,10 @@ pub fn sec_line_control(ctx: &Ctx) -> Result<Outcome> {
         }
         s.figures.push(ctx.figure(
             &format!("line_control_{}", sc.name().replace('-', "_")),
-            &Figure::stacked(format!("PID, LQG and MPC on the dynamic line: {}", sc.name()), panels),
+            &Figure::stacked(
+                format!("PID, LQG, MPC and RL on the dynamic line: {}", sc.name()),
+                panels,
+            ),
             &format!(
                 "{}: mean pressure and gap temperature with their references, actuator voltage and heating with their \
                  hard limits (dashed grey), the gap temperature's soft limit; step at t = {} s, Ts = {} s.",
@@ -141,6 +170,22 @@ pub fn sec_line_control(ctx: &Ctx) -> Result<Outcome> {
          The same runs: `cefas control line --controller pid|lqg|mpc --scenario NAME --json`."
             .into(),
     );
+    s.text.push(format!(
+        "RL is the trained agent beside them: a DDPG policy on the actuator voltage tracks the pressure reference \
+         (the thesis environment's observation and action scaling, acting every {} s and holding its voltage \
+         between), and the temperature is held by the decentralized PID's temperature PI loop on the heating. It \
+         was trained for {episodes} episode(s) (seed {seed}) on {PRESSURE_PLANT}, the dynamic line with that PI \
+         loop closed, the roll speed nominal, references drawn from {}-{} MPa around the nominal pressure, {} s \
+         episodes; it was not designed on the linearization, knows no limit other than the voltage range, and its \
+         figures stand beside the others as measured (policy {}). The same runs: `cefas control line --controller \
+         rl --scenario NAME --config FILE` with `[rl] episodes = {episodes}` and `seed = {seed}`, or `[rl] policy` \
+         naming a run of `cefas train --plant {PRESSURE_PLANT}`.",
+        agent.env.sample_time,
+        agent.env.reference_min,
+        agent.env.reference_max,
+        agent.env.final_time,
+        agent.summary.policy_checksum,
+    ));
     s.notes.push(
         "No controller can settle a 10 % pressure step in under 1 s on this line: with the actuator voltage at its \
          10 V limit from t = 1 s, the pressure takes 2.4 s to reach +10 % (open loop, docs/validation.md, issue 15)."
