@@ -1,7 +1,8 @@
 //! Pressure and temperature together on the dynamic line (issue 15): a decentralized PID with a static
 //! decoupler, the MIMO LQG/LQI and the constrained MPC, each designed on the line's linearization at its
-//! nominal operating point, run in closed loop on the nonlinear dynamic line (`cefas_plant::DynamicLine`)
-//! through the one loop [`cefas_control::simulate`], on five scenarios ([`LineScenario`]).
+//! nominal operating point, and a trained RL agent, run in closed loop on the nonlinear dynamic line
+//! (`cefas_plant::DynamicLine`) through the one loop [`cefas_control::simulate`], on five scenarios
+//! ([`LineScenario`]).
 //!
 //! **Loop.** The controllers drive the actuator voltage `V_a` and the heating `P_h` (power, or current when the
 //! line's `[electrical] input = "current"`) and measure the mean roll pressure (in MPa inside the loop,
@@ -20,7 +21,18 @@
 //! - `lqg`: [`cefas_control::lqg::MimoLqiController`] (LQI with one integrator per output, steady-state Kalman
 //!   filter, conditional integration);
 //! - `mpc`: [`cefas_control::Mpc`], hard limits on both inputs and their rates, a soft upper limit on the gap
-//!   temperature, input-disturbance model for offset-free tracking.
+//!   temperature, input-disturbance model for offset-free tracking;
+//! - `rl`: a trained DDPG actor on the voltage ([`cefas_rl::PolicyRuntime`]: the thesis environment's
+//!   observation of the pressure error, its integral and the pressure in MPa, and its action scaling), acting
+//!   every agent sample (0.1 s by [`PRESSURE_PLANT`]'s preset, a whole number of `ts_s`) and holding its voltage
+//!   between, beside the `pid` controller's temperature PI loop on the heating ([`temperature_loop`], the one
+//!   design of both, without the decoupler). It is not designed on the linearization: it is trained on
+//!   [`PRESSURE_PLANT`] ([`PressureLoopLine`]: the line with that temperature loop closed and the roll speed
+//!   nominal, voltage in, pressure out; `cefas train --plant dynamic_line_pressure`), and `[rl]`
+//!   ([`LineRlSettings`]) says where its policy comes from: `policy` (what `cefas train` wrote,
+//!   [`load_line_agent`]) or `episodes` trained in place with `seed` ([`train_line_agent`]; neither:
+//!   [`LINE_RL_DEFAULT_EPISODES`]); the run's `rl` ([`LineRlSummary`]) names it. [`run_line_control_with`] runs
+//!   one agent on several scenarios.
 //!
 //! Every controller sees the same actuator saturation in the loop (`SimOptions::u_min/u_max`).
 //!
