@@ -6,6 +6,7 @@ mod document;
 mod dynamic_experiments;
 mod figure;
 mod line_control;
+mod line_control_bound;
 mod long_training;
 mod model_figures;
 mod scenario_fuzz;
