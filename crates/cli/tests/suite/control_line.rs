@@ -124,6 +124,29 @@ fn control_line_rl_names_its_policy_and_refuses_a_missing_one() {
         "{out}"
     );
     assert!(v["outputs"]["pressure_pa"]["iae"].is_f64(), "{out}");
+    // what `cefas train --plant dynamic_line_pressure` writes, named by its directory
+    let run = dir.path().join("run");
+    let (code, _, err) = cefas(&[
+        "train",
+        "--plant",
+        "dynamic_line_pressure",
+        "--episodes",
+        "2",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::write(&cfg, format!("[rl]\npolicy = {:?}\n", run.to_str().unwrap())).unwrap();
+    let (code, out, err) = cefas(
+        &args(cfg.to_str().unwrap())
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["rl"]["policy"].as_str(), run.to_str(), "{out}");
+    assert!(v["rl"]["episodes"].is_null(), "{out}");
     let missing = dir.path().join("no_such_run");
     std::fs::write(&cfg, format!("[rl]\npolicy = {:?}\n", missing.to_str().unwrap())).unwrap();
     let (code, _, err) = cefas(

@@ -8,6 +8,7 @@
 //! for a TOML over the defaults).
 
 use cefas_plant::dynamic::params::DynamicLineParams;
+use cefas_rl::{ThesisEnv, Trainer};
 use cefas_thesis::study::line_control::{
     load_line_agent, pressure_loop_plant, run_line_control, train_line_agent, LineControlConfig, LineControlRun,
     LineController, LineScenario, PRESSURE_PLANT,
@@ -229,24 +230,33 @@ fn rl_runs_the_pressure_step_from_a_policy_trained_in_place_and_from_its_saved_r
     // the voltage is held between the agent's samples (0.1 s, 5 loop samples)
     let v = &trained.trajectory.inputs[0].values;
     assert_eq!(v[1], v[4]);
-    // the same weights written as `cefas train` writes them, loaded back: the same run, bit for bit
+    // the same training as `cefas train` runs it (the study plant, its defaults, seed 3, one episode), its
+    // checkpoint and policy written as `cefas train` writes them, loaded back: the same run, bit for bit
     let agent = train_line_agent(DynamicLineParams::default(), &cfg, 1, 3, &mut |_, _| {}).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let config = TrainConfig {
+    let mut config = TrainConfig {
         seed: 3,
         ..plant_defaults(PRESSURE_PLANT)
     };
-    std::fs::write(dir.path().join("config.json"), serde_json::to_string(&config).unwrap()).unwrap();
-    std::fs::write(
-        dir.path().join("policy.json"),
-        serde_json::to_string(&agent.policy).unwrap(),
+    config.train.max_episodes = 1;
+    config.train.eval_every = 0;
+    let env = ThesisEnv::new(
+        study_plant(PRESSURE_PLANT).unwrap().build().unwrap(),
+        config.env.clone(),
     )
     .unwrap();
+    let mut trainer = Trainer::new(env, config.agent.clone(), config.train.clone(), 3).unwrap();
+    trainer.run_episode().unwrap();
+    assert_eq!(trainer.policy(), agent.policy);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("config.json"), serde_json::to_string(&config).unwrap()).unwrap();
+    trainer.save_checkpoint(&dir.path().join("checkpoint.bin")).unwrap();
+    trainer.write_policy(&dir.path().join("policy.json")).unwrap();
     assert_eq!(load_line_agent(dir.path()).unwrap().policy, agent.policy);
-    let loaded_cfg = short_cfg(&format!("[rl]\npolicy = {:?}\n", dir.path().to_str().unwrap()));
+    let checkpoint = dir.path().join("checkpoint.bin");
+    let loaded_cfg = short_cfg(&format!("[rl]\npolicy = {:?}\n", checkpoint.to_str().unwrap()));
     let loaded = run(LineController::Rl, LineScenario::PressureStep, &loaded_cfg);
     let lrl = loaded.rl.clone().unwrap();
-    assert_eq!(lrl.policy.as_deref(), dir.path().to_str());
+    assert_eq!(lrl.policy.as_deref(), checkpoint.to_str());
     assert_eq!(
         (lrl.episodes, lrl.policy_checksum.clone()),
         (None, rl.policy_checksum.clone())
