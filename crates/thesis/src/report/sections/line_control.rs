@@ -191,6 +191,13 @@ pub fn sec_line_control(ctx: &Ctx) -> Result<Outcome> {
          10 V limit from t = 1 s, the pressure takes 2.4 s to reach +10 % (open loop, docs/validation.md, issue 15)."
             .into(),
     );
+    if ctx.quick {
+        s.notes.push(
+            "--quick: the RL agent has trained for one episode; its curves show the loop running, not a learned \
+             policy."
+                .into(),
+        );
+    }
     s.tables.push(table);
     Ok(Outcome::Done(s))
 }
