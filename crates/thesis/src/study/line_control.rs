@@ -1647,3 +1647,24 @@ impl LineControlRun {
         s
     }
 }
+
+/// The nominal line, its design model and the hard limits the closed loops use, for bounds computed
+/// outside a closed-loop run (the fastest-pressure-rise linear program of docs/validation.md, issue 15).
+///
+/// The same three steps as [`run_line_control`]: the configuration is validated, the line is built at its
+/// nominal point (`experiments::nominal_line`), [`design_model`] linearizes it there (continuous time,
+/// deviations `δu = u - u*`, `δy = y - y*`, pressure in MPa), and the limits are resolved as the loops
+/// resolve them ([`ResolvedLimits`]: `V_a ∈ [V_min, V_max]`, `P_h ∈ [P_min, P_max]`, `|u(k) - u(k-1)| ≤
+/// r_j T_s` with `r_j` = [`ResolvedLimits::rate_per_s`], the gap temperature's soft upper limit). The line is
+/// returned as built: it starts (and `Plant::reset(None)` returns it) at the nominal steady state every run
+/// starts from, so a caller can drive it open loop from there.
+pub fn nominal_design_and_limits(
+    params: DynamicLineParams,
+    cfg: &LineControlConfig,
+) -> Result<(DynamicLine, LineDesignModel, ResolvedLimits)> {
+    cfg.validate()?;
+    let (line, _) = super::experiments::nominal_line(params)?;
+    let m = design_model(&line).context("the design model")?;
+    let lim = resolve_limits(cfg, &line, &m)?;
+    Ok((line, m, lim))
+}
