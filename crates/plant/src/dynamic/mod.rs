@@ -1062,12 +1062,15 @@ impl DynamicLine {
         let gs = &c.gap;
         let vals = [
             c.f_now,
+            // F / (w l), l = sqrt(R (h_in - h)) floored at the gap model's smallest contact length: the fast
+            // gap's tangent force can stay a few hundred newtons above zero for a sample while the gap has just
+            // opened past the entry thickness (l -> 0), which gave pressures of 1e16 Pa there
             if gs.contact && c.f_now > 0.0 {
                 c.f_now
                     / (self.p.strip.width_m
                         * (self.gap_model.radius() * (gs.entry_thickness_m - c.h_now).max(0.0))
                             .sqrt()
-                            .max(1e-12))
+                            .max(self.p.thermal.min_contact_length_m))
             } else {
                 0.0
             },

@@ -111,3 +111,35 @@ fn steady_trends_speed_heating_draft() {
     line.outputs(&mut y);
     assert!((y[out::FORCE] - ss.force_n).abs() < 1e-3 * ss.force_n);
 }
+
+/// Rolls opened and closed by a ±10 V square wave: as the gap opens past the entry thickness the contact
+/// length `sqrt(R (h_in - h))` goes to zero while the fast gap's tangent force is still a few hundred newtons for
+/// a sample; the mean pressure `F / (w l)` takes the gap model's smallest contact length there instead of
+/// dividing by 1e-12 m (which reported 1.1e16 Pa at t = 7.48 s of this run). Every pressure stays finite and
+/// within the force over the smallest contact area.
+#[test]
+fn the_mean_pressure_stays_bounded_while_the_rolls_open() {
+    use cefas_lti::Plant;
+    let mut line = DynamicLine::new(DynamicLineParams::default()).unwrap();
+    let nom = line.nominal_steady_state().unwrap().clone();
+    let p = line.params().clone();
+    let (mut y, mut p_max, mut p_nominal) = (vec![0.0; cefas_plant::dynamic::OUTPUTS.len()], 0.0f64, 0.0);
+    line.reset(None).unwrap();
+    line.output(&mut y);
+    p_nominal += y[out::PRESSURE];
+    for k in 0..400 {
+        let v = if (k / 25) % 2 == 0 { -10.0 } else { 10.0 };
+        line.step(&[v, nom.inputs[1], nom.inputs[2]], 0.02).unwrap();
+        line.output(&mut y);
+        let (f, pr) = (y[out::FORCE], y[out::PRESSURE]);
+        assert!(pr.is_finite() && pr >= 0.0, "sample {k}: pressure {pr}");
+        let bound = f / (p.strip.width_m * p.thermal.min_contact_length_m);
+        assert!(
+            pr <= bound * (1.0 + 1e-12),
+            "sample {k}: pressure {pr:.3e} Pa above F/(w l_min) = {bound:.3e}"
+        );
+        p_max = p_max.max(pr);
+    }
+    println!("largest mean pressure {p_max:.4e} Pa (nominal {p_nominal:.4e} Pa)");
+    assert!(p_max < 3.0 * p_nominal, "{p_max:.3e}");
+}
