@@ -158,3 +158,50 @@ fn control_line_rl_names_its_policy_and_refuses_a_missing_one() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("rl.policy") && err.contains("no_such_run"), "{err}");
 }
+
+/// `--params`: the line's own parameters (the committed 20 V example), read and used (the loops' voltage limits
+/// follow the actuator's), and a bad parameter file refused with exit 2 naming the field.
+#[test]
+fn control_line_runs_on_the_parameters_given() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let params = format!("{root}/examples/line_control/actuator_20v.toml");
+    let mpc = format!("{root}/examples/line_control/mpc_20v.toml");
+    let args = [
+        "control",
+        "line",
+        "--controller",
+        "mpc",
+        "--scenario",
+        "pressure-step",
+        "--params",
+        &params,
+        "--config",
+        &mpc,
+        "--json",
+    ];
+    let (code, out, err) = cefas(&args);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["limits"]["voltage"], serde_json::json!([-20.0, 20.0]));
+    let ts = v["outputs"]["pressure_pa"]["settling_time_s"].as_f64().unwrap();
+    assert!(ts < 1.0, "{ts}");
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[actuator]\nvoltage_limit_v = -3\n").unwrap();
+    let bad = bad.to_str().unwrap();
+    let (code, _, err) = cefas(&[
+        "control",
+        "line",
+        "--controller",
+        "pid",
+        "--scenario",
+        "pressure-step",
+        "--params",
+        bad,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("actuator.voltage_limit_v") && err.contains("bad.toml"),
+        "{err}"
+    );
+}

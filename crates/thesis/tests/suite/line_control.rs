@@ -329,3 +329,55 @@ fn rl_settings_are_checked_by_name_and_a_missing_policy_names_its_path() {
     assert!(msg.contains("config.json"), "{msg}");
     assert_eq!(LineController::parse("rl").unwrap(), LineController::Rl);
 }
+
+/// The path past `line_control_bound`: the figure the issue asks for (the 10 % pressure step settled in under
+/// 1 s, the gap temperature within 5 K) is out of reach at ±10 V, and reached by the same MPC, retuned, when
+/// the actuator supply is 20 V (`examples/line_control/actuator_20v.toml`, `mpc_20v.toml`; measured 0.928 s,
+/// 3.05 K). The applied inputs replayed open loop on the line give the same pressure and a motor current within
+/// the stand's 4.5 A limit, which the loops do not constrain (measured 4.41 A; 4.82 A with a 24 V supply).
+#[test]
+fn with_a_20_volt_actuator_supply_the_mpc_settles_the_pressure_step_in_under_one_second() {
+    use cefas_lti::Plant;
+    use cefas_plant::dynamic::out;
+    let params =
+        DynamicLineParams::from_toml_str(include_str!("../../../../examples/line_control/actuator_20v.toml")).unwrap();
+    assert_eq!(params.actuator.voltage_limit_v, 20.0);
+    let cfg = LineControlConfig::from_toml(
+        include_str!("../../../../examples/line_control/mpc_20v.toml"),
+        "mpc_20v.toml",
+    )
+    .unwrap();
+    let r = run_line_control(params.clone(), &cfg, LineController::Mpc, LineScenario::PressureStep).unwrap();
+    println!("{}", r.text());
+    let (p, t) = (&r.outputs.pressure_pa, &r.outputs.t_gap_k);
+    let ts = p.settling_time_s.expect("settles");
+    assert!(ts < 1.0, "settling {ts} s");
+    assert!(
+        t.max_deviation < 5.0,
+        "gap temperature {} K from its reference",
+        t.max_deviation
+    );
+    assert!(p.final_error_pct < 0.1 && t.final_error_pct < 0.1, "{p:?} {t:?}");
+    assert_eq!(r.constraint_violations, 0);
+    assert_eq!(r.limits.voltage, [-20.0, 20.0]);
+    // replay the applied inputs (held over each sample) on a fresh line
+    let tr = &r.trajectory;
+    let mut line = cefas_plant::DynamicLine::new(params.clone()).unwrap();
+    line.reset(None).unwrap();
+    let mut y = vec![0.0; cefas_plant::dynamic::OUTPUTS.len()];
+    let (mut i_max, mut dp_max) = (0.0f64, 0.0f64);
+    for k in 0..tr.t.len() - 1 {
+        let u: Vec<f64> = tr.inputs.iter().map(|s| s.values[k]).collect();
+        line.step(&u, tr.t[k + 1] - tr.t[k]).unwrap();
+        line.output(&mut y);
+        i_max = i_max.max(y[out::MOTOR_CURRENT].abs());
+        let p_run = tr.outputs[0].values[k + 1];
+        dp_max = dp_max.max((y[out::PRESSURE] - p_run).abs() / p_run.abs());
+    }
+    println!("replayed: largest pressure difference {dp_max:.2e} (relative), motor current up to {i_max:.3} A");
+    assert!(dp_max < 1e-6, "the replay differs from the run by {dp_max:.2e}");
+    assert!(
+        i_max <= params.mechanics.motor_current_limit_a,
+        "motor current {i_max} A"
+    );
+}
