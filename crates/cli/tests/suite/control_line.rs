@@ -147,6 +147,21 @@ fn control_line_rl_names_its_policy_and_refuses_a_missing_one() {
     let v: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["rl"]["policy"].as_str(), run.to_str(), "{out}");
     assert!(v["rl"]["episodes"].is_null(), "{out}");
+    // `cefas evaluate` on the same run: the policy alone, PID and LQG named as not compared (no linear model)
+    let (code, text, err) = cefas(&[
+        "evaluate",
+        "--plant",
+        "dynamic_line_pressure",
+        "--policy",
+        run.to_str().unwrap(),
+        "--references",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("ddpg") && text.contains("not compared: pid") && text.contains("not compared: lqg"),
+        "{text}"
+    );
     let missing = dir.path().join("no_such_run");
     std::fs::write(&cfg, format!("[rl]\npolicy = {:?}\n", missing.to_str().unwrap())).unwrap();
     let (code, _, err) = cefas(

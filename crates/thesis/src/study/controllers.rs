@@ -83,7 +83,8 @@ pub struct PolicyUnderTest {
 }
 
 /// The controllers compared on `plant` under `env`: the policy first (when given), then PID and LQG. A design
-/// that fails is listed in the second vector with its reason instead.
+/// that fails, or both where the plant has no linear model, is listed in the second vector with its reason
+/// instead.
 pub fn suite(
     plant: &str,
     env: &EnvParams,
@@ -99,7 +100,16 @@ pub fn suite(
             note: p.note.clone(),
         });
     }
-    let (g, op, what) = linear_model_mpa(plant, env)?;
+    // a plant without a linear model (the dynamic line's pressure loop) is compared on the policy alone
+    let (g, op, what) = match linear_model_mpa(plant, env) {
+        Ok(m) => m,
+        Err(e) => {
+            let why = format!("{e:#}");
+            missing.push(format!("pid: {why}"));
+            missing.push(format!("lqg: {why}"));
+            return Ok((out, missing));
+        }
+    };
     match tuned_pid(&g, env) {
         Ok((pid, k)) => out.push(StudyController {
             name: "pid".into(),
