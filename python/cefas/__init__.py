@@ -764,6 +764,32 @@ def evaluate(policy, plant: str = "tf21_sys", references: int = 20, seed: int = 
     return EvaluationResult(**_finite_names(d))
 
 
+def control_line(controller: str = "mpc", scenario: str = "pressure-step", config: Optional[dict] = None,
+                 params: Optional[dict] = None) -> dict:
+    """Pressure and gap temperature together on the dynamic line, as ``cefas control line`` runs it
+    (``cefas_thesis::study::line_control::run_line_control``): ``controller`` ``"pid"`` (decentralized PI with
+    a static decoupler), ``"lqg"`` (MIMO LQI + Kalman), ``"mpc"`` (constrained offset-free MPC) or ``"rl"``
+    (a DDPG pressure policy beside the PI temperature loop); ``scenario`` ``"pressure-step"``,
+    ``"temperature-step"``, ``"thickness-step"``, ``"friction-step"`` or ``"speed-ramp"``. ``config`` overrides
+    the study's settings key by key (the TOML of ``--config`` as a dict, e.g. ``{"mpc": {"prediction_horizon":
+    50}}``), ``params`` the dynamic line's parameters (``--params``, e.g. ``{"actuator": {"voltage_limit_v":
+    20.0}}``); an unknown key raises :class:`InputError` naming it. Returns the run as a dict: the figures of
+    ``cefas control line --json`` (``outputs.pressure_pa``, ``outputs.t_gap_k``, ``constraint_violations``,
+    ``max_solve_time_s``, ...) and ``trajectory`` with ``t`` and every input's and output's ``values`` as numpy
+    arrays."""
+    d = _json.loads(_cefas.control_line(str(controller), str(scenario),
+                                        _json.dumps(config) if config else None,
+                                        _json.dumps(params) if params else None))
+    tr = d["trajectory"]
+    tr["t"] = np.asarray(tr["t"], dtype=float)
+    for sig in tr["inputs"] + tr["outputs"]:
+        sig["values"] = np.asarray(sig["values"], dtype=float)
+        if sig.get("reference") is not None:
+            sig["reference"] = np.asarray(sig["reference"], dtype=float)
+    tr["solve_time_s"] = np.asarray(tr["solve_time_s"], dtype=float)
+    return d
+
+
 def reproduce(out: str, scenario: Optional[str] = None, quick: bool = False,
               only: Optional[Sequence[str]] = None) -> ReportRun:
     """Reproduces the thesis report into the folder ``out`` (``cefas_thesis::report::run``, as

@@ -120,3 +120,23 @@ def test_train_equals_cli(cefas_bin, tmp_path):
     assert r.final_average_reward == floats(cli["final_average_reward"])
     ev = cefas.evaluate(r, "tf21_sys")  # the CLI's 20 references, seed 2024
     assert ev.summary["mean_iae"] == floats(cli["evaluation"]["mean_iae"])
+
+
+def test_control_line_equals_cli(cefas_bin, tmp_path):
+    """`cefas.control_line` and `cefas control line --json` on the same settings and line parameters: the
+    same figures (the LQG has no solver timings, so every number is deterministic)."""
+    cfg = tmp_path / "short.toml"
+    cfg.write_text("[scenario]\npressure_step_duration_s = 2.0\n")
+    params = tmp_path / "line.toml"
+    params.write_text("[actuator]\nvoltage_limit_v = 12.0\n")
+    cli = run(cefas_bin, "control", "line", "--controller", "lqg", "--scenario", "pressure-step",
+              "--config", cfg, "--params", params, "--json")
+    r = cefas.control_line("lqg", "pressure-step", config={"scenario": {"pressure_step_duration_s": 2.0}},
+                           params={"actuator": {"voltage_limit_v": 12.0}})
+    assert r["outputs"] == cli["outputs"]
+    assert r["limits"] == cli["limits"] and r["limits"]["voltage"] == [-12.0, 12.0]
+    assert r["constraint_violations"] == cli["constraint_violations"]
+    tr = r["trajectory"]
+    assert tr["t"].shape == (101,) and len(tr["inputs"]) == 3 and len(tr["outputs"]) == 2
+    assert np.all(np.abs(tr["inputs"][0]["values"]) <= 12.0)
+    assert isinstance(tr["outputs"][0]["reference"], np.ndarray)

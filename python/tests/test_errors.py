@@ -79,3 +79,14 @@ def test_errors_pickle():
         assert type(back) is type(err) and back.field == err.field and str(back) == str(err)
     else:
         raise AssertionError("no error")
+
+
+def test_control_line_names_the_bad_key():
+    with pytest.raises(cefas.InputError) as e:
+        cefas.control_line("mpc", "pressure-step", config={"mpc": {"horizon": 3}})
+    assert e.value.field == "horizon"
+    with pytest.raises(cefas.InputError) as e:
+        cefas.control_line("pid", "pressure-step", params={"actuator": {"voltage_limit_v": -3.0}})
+    assert e.value.field == "actuator.voltage_limit_v" and isinstance(e.value, ValueError)
+    with pytest.raises(cefas.InputError):
+        cefas.control_line("foo", "pressure-step")

@@ -85,5 +85,6 @@ fn _cefas(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study_fns::train, m)?)?;
     m.add_function(wrap_pyfunction!(study_fns::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(study_fns::reproduce, m)?)?;
+    m.add_function(wrap_pyfunction!(study_fns::control_line, m)?)?;
     Ok(())
 }

@@ -12,6 +12,7 @@ use cefas_plant::registry::{self, PlantKind};
 use cefas_plant::{Actuator, ActuatorParams, Line, PlantParams};
 use cefas_rl::{Policy, RunOptions, StopReason, ThesisEnv, ThesisEvaluator, Trainer};
 use cefas_thesis::report::{self, Outcome, ReportOptions};
+use cefas_thesis::study::line_control::{run_line_control, LineControlConfig, LineController, LineScenario};
 use cefas_thesis::study::plants::{plant_defaults, study_plant, TrainConfig, EVAL_SEED};
 use numpy::PyReadonlyArray2;
 use pyo3::prelude::*;
@@ -306,6 +307,32 @@ pub fn evaluate(
         let p = study_plant(plant).map_err(errors::thesis)?.build()?;
         let m = ThesisEvaluator::new(p, env, references.max(1), seed)?.metrics(&policy)?;
         to_json(&json!({ "summary": summarize(&m), "rollouts": m }))
+    })
+}
+
+/// Pressure and gap temperature together on the dynamic line, as `cefas control line` runs it
+/// (`cefas_thesis::study::line_control::run_line_control`): `controller` `pid`, `lqg`, `mpc` or `rl`, `scenario`
+/// one of the five; `config` a JSON object over `LineControlConfig`'s defaults (the keys of `--config`) and
+/// `params` one over the dynamic line's parameters (the keys of `--params`), both refused on an unknown key.
+/// Returns the run as JSON, trajectories included.
+#[pyfunction]
+#[pyo3(signature = (controller, scenario, config=None, params=None))]
+pub fn control_line(
+    py: Python<'_>,
+    controller: &str,
+    scenario: &str,
+    config: Option<&str>,
+    params: Option<&str>,
+) -> PyRes<String> {
+    let c = LineController::parse(controller).map_err(errors::thesis)?;
+    let s = LineScenario::parse(scenario).map_err(errors::thesis)?;
+    let cfg: LineControlConfig = overridden("thesis", "config", &LineControlConfig::default(), config)?;
+    cfg.validate().map_err(errors::thesis)?;
+    let p: DynamicLineParams = overridden("plant", "params", &DynamicLineParams::default(), params)?;
+    p.validate()?;
+    py.detach(|| -> PyRes<String> {
+        let r = run_line_control(p, &cfg, c, s).map_err(errors::thesis)?;
+        to_json(&r)
     })
 }
 
